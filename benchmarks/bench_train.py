@@ -6,9 +6,12 @@ torch thread) and times the learning phase only (after learning_starts, whose
 random steps cost almost nothing), both in wall time and in this process's
 CPU time. On a shared machine the wall rate depends on the neighbours; the
 CPU rate is what one dedicated core gives. The last columns project a 100k-step
-run.
+run. Each cell runs once per SAC implementation (rl.algorithms: SB3's PyTorch
+SAC, the baseline, and SBX's JAX SAC), in the same process, one after the
+other, and the ratio column is the CPU rate against the first algorithm's.
 
     .venv/bin/python benchmarks/bench_train.py [--steps 4000] [--cells pendulum:quadratic ...]
+        [--algorithms sac sbx-sac]
 """
 
 from __future__ import annotations
@@ -46,39 +49,62 @@ def main() -> None:
     parser.add_argument(
         "--cells",
         nargs="+",
-        default=["pendulum:quadratic", "pendulum:suple-model", "cartpole:suple-model"],
+        default=[
+            "pendulum:quadratic",
+            "pendulum:suple-model",
+            "cartpole:suple-model",
+            "double_pendulum:suple-model",
+        ],
         help="SYSTEM:REWARD[-SOURCE]",
     )
+    parser.add_argument(
+        "--algorithms",
+        nargs="+",
+        default=["sac", "sbx-sac"],
+        help="SAC implementations; the first is the baseline of the ratio",
+    )
     args = parser.parse_args()
-    learning_starts = 1000
     print(f"load average before: {os.getloadavg()[0]:.2f} (cores: {os.cpu_count()})")
-    print("| system | reward | steps/s (wall) | steps/s (CPU) | 100k steps, CPU minutes |")
-    print("| --- | --- | ---: | ---: | ---: |")
+    print(
+        "| system | reward | algorithm | steps/s (wall) | steps/s (CPU) | ratio (CPU) "
+        "| 100k steps, CPU minutes |"
+    )
+    print("| --- | --- | --- | ---: | ---: | ---: | ---: |")
     for cell in args.cells:
         system, label = cell.split(":")
         reward, _, source = label.partition("-")
-        total = learning_starts + args.steps
-        with tempfile.TemporaryDirectory() as tmp:
-            config = TrainConfig(
-                system=system,
-                reward=reward,
-                source=source or None,
-                total_steps=total,
-                eval_every=total,
-                checkpoint_every=total,
-                progress=False,
-                run_dir=tmp,
+        baseline = None
+        for algorithm in args.algorithms:
+            wall_rate, cpu_rate = _rates(system, reward, source, algorithm, args.steps)
+            baseline = baseline or cpu_rate
+            print(
+                f"| {system} | {label} | {algorithm} | {wall_rate:.0f} | {cpu_rate:.0f} "
+                f"| {cpu_rate / baseline:.2f} | {100_000 / cpu_rate / 60:.1f} |",
+                flush=True,
             )
-            clock = Clock(learning_starts + 1)
-            train(config, callbacks=[clock])
-        (s0, w0, c0), (s1, w1, c1) = clock.marks["start"], clock.marks["end"]
-        wall_rate, cpu_rate = (s1 - s0) / (w1 - w0), (s1 - s0) / (c1 - c0)
-        print(
-            f"| {system} | {label} | {wall_rate:.0f} | {cpu_rate:.0f} "
-            f"| {100_000 / cpu_rate / 60:.1f} |",
-            flush=True,
-        )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
+
+
+def _rates(system: str, reward: str, source: str, algorithm: str, steps: int):
+    """Wall and CPU steps per second of the learning phase of one short run."""
+    learning_starts = 1000
+    total = learning_starts + steps
+    with tempfile.TemporaryDirectory() as tmp:
+        config = TrainConfig(
+            system=system,
+            reward=reward,
+            source=source or None,
+            algorithm=algorithm,
+            total_steps=total,
+            eval_every=total,
+            checkpoint_every=total,
+            progress=False,
+            run_dir=tmp,
+        )
+        clock = Clock(learning_starts + 1)
+        train(config, callbacks=[clock])
+    (s0, w0, c0), (s1, w1, c1) = clock.marks["start"], clock.marks["end"]
+    return (s1 - s0) / (w1 - w0), (s1 - s0) / (c1 - c0)
 
 
 if __name__ == "__main__":

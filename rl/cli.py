@@ -33,6 +33,9 @@ def _add_train(sub) -> None:
     p.add_argument("--system", required=True, help="pendulum, cartpole or double_pendulum")
     p.add_argument("--reward", required=True, help="suple, maxle, quadratic or sparse")
     p.add_argument("--source", help="suple/maxle only: model (default), dataset or online")
+    p.add_argument(
+        "--algorithm", default="sac", help="SAC implementation: sac (SB3, default) or sbx-sac"
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=100_000, help="environment steps (100000)")
     p.add_argument("--random-reset", action="store_true", help="train from random states")
@@ -71,6 +74,7 @@ def _run_train(args) -> int:
         "system": args.system,
         "reward": args.reward,
         "source": args.source,
+        "algorithm": args.algorithm,
         "seed": args.seed,
         "total_steps": args.steps,
         "random_reset": args.random_reset,

@@ -218,8 +218,7 @@ def evaluate_run(
     ValueError
         If the folder is not a run or holds no checkpoint yet.
     """
-    from stable_baselines3 import SAC  # torch only when a model is loaded
-
+    from rl.algorithms import load_agent  # torch/JAX only when a model is loaded
     from rl.train import TrainConfig, checkpoint_paths
 
     run = Path(run_dir)
@@ -235,7 +234,7 @@ def evaluate_run(
     models: dict[str, dict[str, Any]] = {}
     curves: dict[str, np.ndarray] = {}
     for name, (step, path) in choice.items():
-        model = SAC.load(path, device="cpu")
+        model = load_agent(config.algorithm, path)
         result = evaluate_policy(
             model, config.system, n_trajectories=n_trajectories, env_kwargs=config.env_kwargs()
         )

@@ -24,7 +24,9 @@ The YAML file::
 ``rewards: [suple]`` with ``sources: [model, dataset]`` gives both.
 ``train.dataset`` (a file or built-in name, or a mapping from system to one)
 goes to the ``source="dataset"`` runs only; without it they read the
-built-in ``<system>-rest``.
+built-in ``<system>-rest``. ``train.horizon_seconds`` may also be a mapping
+from system to a horizon (each system's SuPLE landscape has its own
+time scale; ``docs/rl.md``), e.g. ``{pendulum: 1.0, cartpole: 2.0}``.
 
 Each run lives in ``results_dir/<system>/<label>/seed<seed>``. Stopping a
 sweep (Ctrl-C, a killed process, a lost machine) loses at most the runs in
@@ -242,6 +244,7 @@ class SweepConfig:
         """Every run's configuration, systems outermost, seeds innermost."""
         shared = dict(self.train)
         dataset = shared.pop("dataset", None)
+        horizon = shared.pop("horizon_seconds", None)
         if self.total_steps is not None:
             shared["total_steps"] = self.total_steps
         cells = [cell for label in self.rewards for cell in parse_label(label, self.sources)]
@@ -250,7 +253,9 @@ class SweepConfig:
             values = {"system": system, "reward": reward, "source": source, "seed": seed}
             values.update(progress=False, **shared)
             if source == "dataset" and dataset is not None:
-                values["dataset"] = _dataset_for(dataset, system)
+                values["dataset"] = _per_system(dataset, system, "dataset")
+            if horizon is not None:
+                values["horizon_seconds"] = _per_system(horizon, system, "horizon_seconds")
             try:
                 config = TrainConfig.from_dict(values)
             except ValueError as exc:
@@ -442,13 +447,13 @@ def _dask_client(address: str):
 
 
 # -- validation helpers ---------------------------------------------------------------
-def _dataset_for(dataset, system: str):
-    """``train.dataset``: one file or name for every system, or a mapping by system."""
-    if not isinstance(dataset, Mapping):
-        return dataset
-    if system not in dataset:
-        raise ValueError(f"train: dataset has no entry for system {system!r}")
-    return dataset[system]
+def _per_system(value, system: str, key: str):
+    """``train.<key>``: one value for every system, or a mapping by system."""
+    if not isinstance(value, Mapping):
+        return value
+    if system not in value:
+        raise ValueError(f"train: {key} has no entry for system {system!r}")
+    return value[system]
 
 
 def _whole(value, low: int) -> bool:

@@ -2,8 +2,9 @@ r"""Train SAC on a swing-up task with one reward: ``suple train``.
 
 The script reads top to bottom (CleanRL style) and lets stable-baselines3 do
 the algorithm: :class:`TrainConfig` holds every option, :func:`train` builds
-the environment and its reward, runs :class:`stable_baselines3.SAC` with a few
-small callbacks, and writes one run folder:
+the environment and its reward, runs SAC (:mod:`rl.algorithms`: SB3's
+PyTorch implementation or SBX's JAX one) with a few small callbacks, and
+writes one run folder:
 
 =====================  ==================================================
 ``config.json``        the :class:`TrainConfig`, written first
@@ -39,11 +40,12 @@ step 0: a clean restart is deterministic (the same seed gives the same run),
 where resuming SAC mid-way would need its replay buffer on disk too.
 
 Seeding. ``seed`` seeds Python, numpy and torch
-(:func:`stable_baselines3.common.utils.set_random_seed`), SAC, the
-environment's resets and its action space. Test trajectories use their own
-fixed seeds (:data:`rl.evaluate.TEST_SEED`). torch runs one thread
-(:func:`torch.set_num_threads`): on a small shared machine a second thread
-per process nearly stalls training, and a process pool parallelises runs.
+(:func:`stable_baselines3.common.utils.set_random_seed`), SAC (torch or a
+JAX key), the environment's resets and its action space. Test trajectories
+use their own fixed seeds (:data:`rl.evaluate.TEST_SEED`). Each process
+computes with one thread (:func:`rl.algorithms.one_thread`): on a small
+shared machine a second thread per process nearly stalls training, and a
+process pool parallelises runs.
 """
 
 from __future__ import annotations
@@ -63,9 +65,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import stable_baselines3
-import torch
-from stable_baselines3 import SAC
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
@@ -75,6 +74,7 @@ import lyapest
 import rl.envs
 from lyapest._atomic import atomic_path
 from lyapest.dataset import TrajectoryDataset
+from rl.algorithms import ALGORITHMS, make_agent, one_thread, versions
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD, evaluate_policy
 from rl.online import OnlineRefit
 from rl.rewards import REWARDS, SOURCES, make_reward
@@ -108,10 +108,16 @@ class TrainConfig:
     stable-baselines3's 256×256 (2.2× faster on one CPU core, and enough for
     these 3-6 dimensional observations).
 
+    ``algorithm`` picks the implementation (:mod:`rl.algorithms`), not the
+    method: ``"sac"`` (stable-baselines3, PyTorch; the default) or
+    ``"sbx-sac"`` (SBX, JAX; the same SAC, 2.5-3× faster on a CPU).
+
     Parameters
     ----------
     system : {"pendulum", "cartpole", "double_pendulum"}
     reward : {"quadratic", "sparse", "suple", "maxle"}
+    algorithm : {"sac", "sbx-sac"}, default="sac"
+        The SAC implementation, :data:`rl.algorithms.ALGORITHMS`.
     source : {"model", "dataset", "online"}, optional
         Only for ``suple``/``maxle`` (default ``"model"``); must be ``None``
         for ``quadratic``/``sparse``.
@@ -181,6 +187,7 @@ class TrainConfig:
 
     system: str = "pendulum"
     reward: str = "quadratic"
+    algorithm: str = "sac"
     source: str | None = None
     seed: int = 0
     total_steps: int = 100_000
@@ -215,6 +222,11 @@ class TrainConfig:
         if self.reward not in REWARDS:
             raise ValueError(
                 f"reward={self.reward!r} is unknown; valid rewards: {', '.join(REWARDS)}"
+            )
+        if self.algorithm not in ALGORITHMS:
+            raise ValueError(
+                f"algorithm={self.algorithm!r} is unknown; valid algorithms: "
+                f"{', '.join(ALGORITHMS)}"
             )
         if self.reward in _LYAPUNOV:
             set_(self, "source", "model" if self.source is None else self.source)
@@ -434,8 +446,8 @@ def train(config: TrainConfig, *, callbacks: Sequence = ()) -> TrainResult:
         If the folder holds something other than a run, or a finished run
         of another configuration; for a missing dataset or a bad option.
     """
-    # -- 0. one torch thread, before torch does any work ------------------------------
-    torch.set_num_threads(1)
+    # -- 0. one compute thread, before torch or JAX does any work -----------------------
+    one_thread(config.algorithm)
 
     # -- 1. a finished run is not trained again ------------------------------------------
     run = config.path
@@ -463,9 +475,10 @@ def train(config: TrainConfig, *, callbacks: Sequence = ()) -> TrainResult:
     env = Monitor(env, filename=str(run / "monitor.csv"))
 
     # -- 5. the agent --------------------------------------------------------------
-    model = SAC(
-        "MlpPolicy",
+    model = make_agent(
+        config.algorithm,
         env,
+        seed=config.seed,
         learning_rate=config.learning_rate,
         gamma=config.gamma,
         batch_size=config.batch_size,
@@ -475,9 +488,6 @@ def train(config: TrainConfig, *, callbacks: Sequence = ()) -> TrainResult:
         gradient_steps=config.gradient_steps,
         tau=config.tau,
         policy_kwargs={"net_arch": list(config.net_arch)},
-        seed=config.seed,
-        device="cpu",
-        verbose=0,
     )
 
     # -- 6. callbacks: progress, online refits, evaluation + checkpoints ----------------
@@ -723,8 +733,7 @@ def _result(
         "steps_per_cpu_second": round(config.total_steps / seconds[1], 1),
         "versions": {
             "lyapest": lyapest.__version__,
-            "stable_baselines3": stable_baselines3.__version__,
-            "torch": torch.__version__,
+            **versions(config.algorithm),
             "python": platform.python_version(),
         },
     }

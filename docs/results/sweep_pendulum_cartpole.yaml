@@ -1,10 +1,11 @@
 # The pendulum and cart-pole experiment of issue 5 (docs/rl.md, "Experiment").
 #
 #   suple sweep docs/results/sweep_pendulum_cartpole.yaml        # 2 processes
-#   suple table runs/sweep_pendulum_cartpole --out docs/results/pendulum_cartpole
+#   suple table docs/results/runs/pendulum_cartpole --out docs/results/pendulum_cartpole
 #
 # Stop it at any time and run the same command again: finished runs are
-# skipped, unfinished ones restart. 36 runs of 100k steps.
+# skipped, unfinished ones restart. 36 runs of 100k steps, about 1.5 h on two
+# cores with sbx-sac, 10 min on 16.
 results_dir: docs/results/runs/pendulum_cartpole   # relative to the repository root; checkpoints stay out of git
 systems: [pendulum, cartpole]
 rewards:
@@ -17,13 +18,19 @@ rewards:
 seeds: 3              # 0, 1, 2
 total_steps: 100000
 workers: 2
-train:                # the same for every run; TrainConfig's defaults except the horizon
-  # SuPLE/MaxLE horizon 1 s, not the paper's 0.4 s: at 0.4 s rest is a local
-  # maximum of the pendulum's SuPLE (2.74 nat/s, a valley of 0.20 on the way up,
-  # 4.21 upright) and SAC learns to stay at rest (seed 0, 100k steps: test error
-  # 3.13 rad for SuPLE-model and SuPLE-dataset, sweep_pendulum_paper_horizon.yaml);
-  # at 1 s SuPLE rises from rest to upright and SuPLE-model solves it (1.05 rad).
-  horizon_seconds: 1.0
+train:                # the same for every run; TrainConfig's defaults except these two
+  # SAC from SBX (JAX): the same algorithm and settings as SB3's, 2.5-3x faster
+  # on a CPU (benchmarks/bench_train.py), so that 3 seeds fit this machine.
+  # Seed 0 of the pendulum with SB3's SAC: sweep_stage1_pendulum_seed0.yaml.
+  algorithm: sbx-sac
+  # SuPLE/MaxLE horizon, chosen per system so that rest is not a local
+  # maximum of the landscape (docs/rl.md, "The horizon, decided on evidence"):
+  #   pendulum  0.4 s: rest 2.74, valley 0.20, upright 4.21 -> SAC stays at rest
+  #             1.0 s: rest 0.00, rising monotonically to upright 3.63
+  #   cart-pole 1.0 s: rest 1.53, valley 0.36 at 1.2 rad, upright 5.51 -> SAC
+  #                    stays at rest (sweep_stage2_cartpole_seed0.yaml)
+  #             2.0 s: rest 0.08, the minimum; rising in angle and speed, upright 5.08
+  horizon_seconds: {pendulum: 1.0, cartpole: 2.0}
   learning_rate: 4.04e-4
   gamma: 0.9707
   net_arch: [64, 64]

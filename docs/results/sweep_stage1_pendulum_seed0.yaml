@@ -3,7 +3,7 @@
 # skips these runs. Run first because it compares all six rewards at once.
 #
 #   suple sweep docs/results/sweep_stage1_pendulum_seed0.yaml
-results_dir: docs/results/runs/pendulum_cartpole
+results_dir: docs/results/runs/pendulum_cartpole_sb3_seed0
 systems: [pendulum]
 rewards:
   - suple-model       # SuPLE from the model (exact tangent map)

@@ -72,6 +72,16 @@ def sweep_of(tmp_path, **overrides):
             "train: {learning_rat: 0.1}\n",
             "unknown option\\(s\\) 'learning_rat'",
         ),
+        (
+            "results_dir: r\nsystems: [pendulum, cartpole]\nrewards: [suple]\nseeds: 1\n"
+            "train: {horizon_seconds: {pendulum: 1.0}}\n",
+            "train: horizon_seconds has no entry for system 'cartpole'",
+        ),
+        (
+            "results_dir: r\nsystems: [pendulum]\nrewards: [sparse]\nseeds: 1\n"
+            "train: {algorithm: ppo}\n",
+            "train: algorithm='ppo' is unknown; valid algorithms: sac, sbx-sac",
+        ),
     ],
 )
 def test_bad_yaml_names_the_key(tmp_path, text, match):
@@ -99,6 +109,27 @@ def test_labels_expand_over_sources_and_runs_form_the_product(tmp_path):
     assert all(r.total_steps == 300 and r.net_arch == (16, 16) and not r.progress for r in runs)
 
 
+def test_horizon_and_dataset_may_be_given_per_system(tmp_path):
+    sweep = sweep_of(
+        tmp_path,
+        systems=["pendulum", "cartpole"],
+        rewards=["suple-dataset", "quadratic"],
+        seeds=1,
+        train={
+            **TINY,
+            "horizon_seconds": {"pendulum": 1.0, "cartpole": 2.0},
+            "dataset": {"pendulum": "p.npz", "cartpole": "c.npz"},
+        },
+    )
+    got = {(r.system, r.label): (r.horizon_seconds, r.dataset) for r in sweep.runs()}
+    assert got == {
+        ("pendulum", "suple-dataset"): (1.0, "p.npz"),
+        ("pendulum", "quadratic"): (1.0, None),
+        ("cartpole", "suple-dataset"): (2.0, "c.npz"),
+        ("cartpole", "quadratic"): (2.0, None),
+    }
+
+
 def test_the_committed_experiment_file_is_valid():
     path = (
         Path(__file__).resolve().parents[2] / "docs" / "results" / "sweep_pendulum_cartpole.yaml"
@@ -106,6 +137,8 @@ def test_the_committed_experiment_file_is_valid():
     sweep = SweepConfig.from_yaml(path)
     runs = sweep.runs()
     assert len(runs) == 2 * 6 * 3 and {r.total_steps for r in runs} == {100_000}
+    assert {r.algorithm for r in runs} == {"sbx-sac"}
+    assert {(r.system, r.horizon_seconds) for r in runs} == {("pendulum", 1.0), ("cartpole", 2.0)}
     labels = {r.label for r in runs}
     assert labels == {
         "suple-model",

@@ -68,6 +68,7 @@ def tiny(run_dir, **overrides):
         ({"checkpoint_every": 1000, "eval_every": 300}, r"checkpoint_every=1000 must be a mul"),
         ({"reward": "suple", "source": "online", "learning_starts": 50}, r"learning_starts=50"),
         ({"horizon_seconds": 0}, r"horizon_seconds=0 must be > 0"),
+        ({"algorithm": "td3"}, r"algorithm='td3' is unknown; valid algorithms: sac, sbx-sac"),
     ],
 )
 def test_bad_config_values_name_the_field(overrides, match):
@@ -179,6 +180,24 @@ def test_train_writes_a_complete_run_and_skips_it_when_finished(tmp_path):
 
     with pytest.raises(ValueError, match=r"finished run of another configuration \(seed: 1 vs 0"):
         train(tiny(run, seed=1))
+
+
+def test_sbx_trains_evaluates_and_reloads_like_sb3(tmp_path):
+    pytest.importorskip("sbx")
+    from rl.evaluate import evaluate_run
+
+    options = dict(
+        algorithm="sbx-sac", reward="suple", source="online", learning_starts=200, refit_every=50
+    )
+    run = tmp_path / "sbx"
+    result = train(tiny(run, **options)).result
+    assert result["versions"]["sbx"] and result["versions"]["jax"]
+    assert [r["step"] for r in result["refits"]] == [200, 250, 300]
+    # The saved final model is the evaluated one: reloading it gives the same test errors.
+    report = evaluate_run(run, n_trajectories=2, plot=False)
+    assert report["models"]["final"]["errors"] == pytest.approx(result["final"]["errors"])
+    again = train(tiny(tmp_path / "again", **options)).result
+    assert again["final"]["errors"] == result["final"]["errors"]  # seeded: the same run
 
 
 def test_the_same_seed_gives_the_same_run_and_the_final_model_is_kept(tmp_path):
