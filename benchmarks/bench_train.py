@@ -2,16 +2,18 @@
 
 For each system and reward, trains a short run with the default settings
 (rl.train.TrainConfig: 64x64 networks, batch 256, one update per step, one
-torch thread) and times the learning phase only (after learning_starts, whose
-random steps cost almost nothing), both in wall time and in this process's
-CPU time. On a shared machine the wall rate depends on the neighbours; the
+torch thread) and times the learning phase only (from 100 steps after
+learning_starts, whose random steps cost almost nothing), both in wall time
+and in this process's CPU time. On a shared machine the wall rate depends on the neighbours; the
 CPU rate is what one dedicated core gives. The last columns project a 100k-step
 run. Each cell runs once per SAC implementation (rl.algorithms: SB3's PyTorch
-SAC, the baseline, and SBX's JAX SAC), in the same process, one after the
-other, and the ratio column is the CPU rate against the first algorithm's.
+SAC, the baseline, and SBX's JAX SAC) and per number of batched environments
+(rl.vec_env.BatchedVecEnv, with gradient_steps = n_envs: one update per
+transition), in the same process, one after the other; the ratio column is
+the CPU rate against the cell's first configuration.
 
     .venv/bin/python benchmarks/bench_train.py [--steps 4000] [--cells pendulum:quadratic ...]
-        [--algorithms sac sbx-sac]
+        [--algorithms sac sbx-sac] [--n-envs 1 8]
 """
 
 from __future__ import annotations
@@ -63,45 +65,55 @@ def main() -> None:
         default=["sac", "sbx-sac"],
         help="SAC implementations; the first is the baseline of the ratio",
     )
+    parser.add_argument(
+        "--n-envs", nargs="+", type=int, default=[1, 8], help="batched environments"
+    )
     args = parser.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.2f} (cores: {os.cpu_count()})")
     print(
-        "| system | reward | algorithm | steps/s (wall) | steps/s (CPU) | ratio (CPU) "
+        "| system | reward | algorithm | n_envs | steps/s (wall) | steps/s (CPU) | ratio (CPU) "
         "| 100k steps, CPU minutes |"
     )
-    print("| --- | --- | --- | ---: | ---: | ---: | ---: |")
+    print("| --- | --- | --- | ---: | ---: | ---: | ---: | ---: |")
     for cell in args.cells:
         system, label = cell.split(":")
         reward, _, source = label.partition("-")
         baseline = None
         for algorithm in args.algorithms:
-            wall_rate, cpu_rate = _rates(system, reward, source, algorithm, args.steps)
-            baseline = baseline or cpu_rate
-            print(
-                f"| {system} | {label} | {algorithm} | {wall_rate:.0f} | {cpu_rate:.0f} "
-                f"| {cpu_rate / baseline:.2f} | {100_000 / cpu_rate / 60:.1f} |",
-                flush=True,
-            )
+            for n_envs in args.n_envs:
+                wall_rate, cpu_rate = _rates(system, reward, source, algorithm, args.steps, n_envs)
+                baseline = baseline or cpu_rate
+                print(
+                    f"| {system} | {label} | {algorithm} | {n_envs} | {wall_rate:.0f} "
+                    f"| {cpu_rate:.0f} "
+                    f"| {cpu_rate / baseline:.2f} | {100_000 / cpu_rate / 60:.1f} |",
+                    flush=True,
+                )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
-def _rates(system: str, reward: str, source: str, algorithm: str, steps: int):
+def _rates(system: str, reward: str, source: str, algorithm: str, steps: int, n_envs: int):
     """Wall and CPU steps per second of the learning phase of one short run."""
     learning_starts = 1000
-    total = learning_starts + steps
+    # Timing starts 100 steps into learning: after JAX's compilation (5-10 s per run,
+    # once) and the first updates' warm-up.
+    start = learning_starts + 100 * n_envs
+    total = start + steps // n_envs * n_envs
     with tempfile.TemporaryDirectory() as tmp:
         config = TrainConfig(
             system=system,
             reward=reward,
             source=source or None,
             algorithm=algorithm,
+            n_envs=n_envs,
+            gradient_steps=n_envs,
             total_steps=total,
             eval_every=total,
             checkpoint_every=total,
             progress=False,
             run_dir=tmp,
         )
-        clock = Clock(learning_starts + 1)
+        clock = Clock(start)
         train(config, callbacks=[clock])
     (s0, w0, c0), (s1, w1, c1) = clock.marks["start"], clock.marks["end"]
     return (s1 - s0) / (w1 - w0), (s1 - s0) / (c1 - c0)

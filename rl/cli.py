@@ -137,6 +137,30 @@ def _run_evaluate(args) -> int:
     return 0
 
 
+# -- rollout --------------------------------------------------------------------------
+def _add_rollout(sub) -> None:
+    p = sub.add_parser(
+        "rollout",
+        help="frames and traces of a model's test trajectory",
+        description=_doc("rollout"),
+    )
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument("--out", help="PNG file (default RUN_DIR/rollout.png)")
+    p.add_argument("--checkpoint", choices=("final", "best"), default="final")
+    p.add_argument("--frames", type=int, default=8, help="frames in the strip (8)")
+    p.set_defaults(run=_run_rollout)
+
+
+def _run_rollout(args) -> int:
+    from rl.algorithms import one_thread
+    from rl.rollout import rollout_run
+
+    one_thread("sac")
+    path = rollout_run(args.run_dir, args.out, checkpoint=args.checkpoint, n_frames=args.frames)
+    print(f"wrote {path}")
+    return 0
+
+
 # -- sweep ----------------------------------------------------------------------------
 def _add_sweep(sub) -> None:
     p = sub.add_parser("sweep", help="train every run of a YAML sweep", description=_doc("sweep"))
@@ -202,18 +226,19 @@ def _doc(name: str) -> str:
         "evaluate": "The paper's test error of a run's saved models, again (rl.evaluate).",
         "sweep": "Systems x rewards x seeds through a process pool or Dask (rl.sweep).",
         "table": "Markdown table and learning curves of a sweep's finished runs (rl.table).",
+        "rollout": "A model's first test trajectory: frames, distance, tip height (rl.rollout).",
     }
     return docs[name]
 
 
 #: Builders of the subcommands, in help order.
-SUBCOMMANDS = (_add_train, _add_evaluate, _add_sweep, _add_table)
+SUBCOMMANDS = (_add_train, _add_evaluate, _add_rollout, _add_sweep, _add_table)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``suple`` argument parser."""
     parser = OneLineParser(
-        prog="suple", description="SuPLE rewards for SAC: train, evaluate, sweep."
+        prog="suple", description="SuPLE rewards for SAC: train, evaluate, draw, sweep, tabulate."
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     for add in SUBCOMMANDS:

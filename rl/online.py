@@ -75,17 +75,22 @@ def states_from_observations(env: LyapestEnv, obs) -> tuple[np.ndarray, np.ndarr
 
 
 def _stored(buffer: ReplayBuffer) -> np.ndarray:
-    """Indices of the stored transitions in the order they were added."""
-    if buffer.n_envs != 1:
-        raise ValueError(
-            f"the online reward reads a replay buffer of one environment, got n_envs="
-            f"{buffer.n_envs}"
-        )
+    """Time indices of the stored transitions in the order they were added."""
     if buffer.optimize_memory_usage:
         raise ValueError("the online reward needs next_observations: optimize_memory_usage=False")
     if not buffer.full:
         return np.arange(buffer.pos)
     return np.r_[buffer.pos : buffer.buffer_size, 0 : buffer.pos]
+
+
+def _by_environment(array: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``array[idx]`` of shape (time, n_envs, ...) as one sequence per environment, end to end.
+
+    A buffer of several environments stores their transitions side by side;
+    each column is one environment's own sequence in time.
+    """
+    picked = array[idx]
+    return picked.swapaxes(0, 1).reshape(-1, *picked.shape[2:])
 
 
 def replay_dataset(buffer: ReplayBuffer, env: LyapestEnv) -> TrajectoryDataset:
@@ -99,7 +104,7 @@ def replay_dataset(buffer: ReplayBuffer, env: LyapestEnv) -> TrajectoryDataset:
     Parameters
     ----------
     buffer : ReplayBuffer
-        Of one environment, with ``next_observations`` stored.
+        Of one or several environments, with ``next_observations`` stored.
     env : LyapestEnv
         The unwrapped environment (observation layout, actuator limit).
 
@@ -116,9 +121,10 @@ def replay_dataset(buffer: ReplayBuffer, env: LyapestEnv) -> TrajectoryDataset:
         If no two consecutive usable transitions are stored.
     """
     idx = _stored(buffer)
-    obs, nxt = buffer.observations[idx, 0], buffer.next_observations[idx, 0]
-    actions = buffer.actions[idx, 0].astype(float) * env.max_action
-    done = buffer.dones[idx, 0].astype(bool)
+    obs = _by_environment(buffer.observations, idx)
+    nxt = _by_environment(buffer.next_observations, idx)
+    actions = _by_environment(buffer.actions, idx).astype(float) * env.max_action
+    done = _by_environment(buffer.dones, idx).astype(bool)
     states, clipped = states_from_observations(env, obs)
     next_states, next_clipped = states_from_observations(env, nxt)
     usable = ~(clipped | next_clipped)
@@ -126,8 +132,9 @@ def replay_dataset(buffer: ReplayBuffer, env: LyapestEnv) -> TrajectoryDataset:
     # A transition continues the previous one iff it starts where that one
     # ended; an unusable one ends its run (its successor does not follow it)
     # and is then dropped, which leaves every run contiguous.
-    follows = np.zeros(idx.size, dtype=bool)
+    follows = np.zeros(obs.shape[0], dtype=bool)
     follows[1:] = ~done[:-1] & np.all(obs[1:] == nxt[:-1], axis=1) & usable[:-1]
+    follows[:: max(idx.size, 1)] = False  # each environment's sequence starts anew
     run_id = np.cumsum(~follows)
     kept = np.flatnonzero(usable)
     states_list, actions_list = [], []
@@ -167,10 +174,12 @@ def relabel(buffer: ReplayBuffer, env: LyapestEnv, reward: Callable) -> int:
         Transitions relabelled.
     """
     idx = _stored(buffer)
-    next_states, _ = states_from_observations(env, buffer.next_observations[idx, 0])
-    actions = buffer.actions[idx, 0].astype(float)
-    buffer.rewards[idx, 0] = reward(next_states, actions)
-    return idx.size
+    n_envs = buffer.n_envs
+    nxt = buffer.next_observations[idx].reshape(idx.size * n_envs, -1)
+    next_states, _ = states_from_observations(env, nxt)
+    actions = buffer.actions[idx].reshape(idx.size * n_envs, -1).astype(float)
+    buffer.rewards[idx] = reward(next_states, actions).reshape(idx.size, n_envs)
+    return idx.size * n_envs
 
 
 class OnlineRefit(BaseCallback):

@@ -68,6 +68,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
+from stable_baselines3.common.vec_env import VecMonitor
 from tqdm.auto import tqdm
 
 import lyapest
@@ -123,7 +124,13 @@ class TrainConfig:
         for ``quadratic``/``sparse``.
     seed : int, default=0
     total_steps : int, default=100_000
-        Environment steps (one gradient update each after ``learning_starts``).
+        Environment steps (transitions), summed over the environments.
+    n_envs : int, default=1
+        Environments stepped together as one batch
+        (:class:`rl.vec_env.BatchedVecEnv`): each SAC step collects ``n_envs``
+        transitions, so ``gradient_steps = n_envs`` keeps one update per
+        transition. The step counts (``total_steps``, ``eval_every``,
+        ``checkpoint_every``, ``refit_every``) must be multiples of it.
     random_reset : bool, default=False
         Train from random states (auxiliary exploration) instead of rest;
         tests always start at rest.
@@ -191,6 +198,7 @@ class TrainConfig:
     source: str | None = None
     seed: int = 0
     total_steps: int = 100_000
+    n_envs: int = 1
     random_reset: bool = False
     dataset: str | None = None
     horizon_seconds: float | None = None
@@ -267,6 +275,14 @@ class TrainConfig:
                 f"checkpoint_every={self.checkpoint_every} must be a multiple of "
                 f"eval_every={self.eval_every}, so that every checkpoint is evaluated"
             )
+        counts = ["total_steps", "eval_every", "checkpoint_every"]
+        counts += ["refit_every"] if self.source == "online" else []
+        for name in counts:
+            if getattr(self, name) % self.n_envs:
+                raise ValueError(
+                    f"{name}={getattr(self, name)} must be a multiple of n_envs={self.n_envs}: "
+                    f"each step collects {self.n_envs} transitions"
+                )
         if self.source == "online" and self.learning_starts < rl.envs.EPISODE_STEPS:
             raise ValueError(
                 f"learning_starts={self.learning_starts} must be at least one episode "
@@ -333,6 +349,7 @@ class TrainConfig:
 _INT_FIELDS = (
     "seed",
     "total_steps",
+    "n_envs",
     "refit_every",
     "batch_size",
     "buffer_size",
@@ -459,20 +476,13 @@ def train(config: TrainConfig, *, callbacks: Sequence = ()) -> TrainResult:
     set_random_seed(config.seed)
 
     # -- 3. environment and reward (a bad dataset fails here, before any file) ---------
-    env_id = rl.envs.ENV_IDS[config.system]
-    env_kwargs = {**config.env_kwargs(), "random_reset": config.random_reset}
-    if config.reward in _LYAPUNOV:
-        base = gym.make(env_id, **env_kwargs)
-        reward = _make_lyapunov_reward(config, base.unwrapped.system)
-        env = LyapunovReward(base, reward)
-    else:
-        env = gym.make(env_id, reward=config.reward, **env_kwargs)
-        reward = env.unwrapped.task_reward
+    env, reward, template = _make_env(config)
 
     # -- 4. the run folder: an unfinished run's files are cleared ------------------------
     _prepare_run_dir(run)
     _write_json(run / "config.json", config.to_dict())
-    env = Monitor(env, filename=str(run / "monitor.csv"))
+    monitor = str(run / "monitor.csv")
+    env = Monitor(env, filename=monitor) if config.n_envs == 1 else VecMonitor(env, monitor)
 
     # -- 5. the agent --------------------------------------------------------------
     model = make_agent(
@@ -501,7 +511,7 @@ def train(config: TrainConfig, *, callbacks: Sequence = ()) -> TrainResult:
             0,
             OnlineRefit(
                 reward,
-                env.unwrapped,
+                template,
                 every=config.refit_every,
                 first=config.learning_starts,
                 on_refit=refit_log.append,
@@ -538,6 +548,35 @@ def _finished_result(run: Path, config: TrainConfig) -> dict | None:
             "choose another run folder or delete that one"
         )
     return result
+
+
+def _make_env(config: TrainConfig):
+    """The training environment, its reward, and one unwrapped environment (the layout).
+
+    One gymnasium environment for ``n_envs=1``; else a
+    :class:`~rl.vec_env.BatchedVecEnv`, the Lyapunov rewards computed for the
+    whole batch (:class:`~rl.vec_env.VecLyapunovReward`).
+    """
+    env_kwargs = {**config.env_kwargs(), "random_reset": config.random_reset}
+    lyapunov = config.reward in _LYAPUNOV
+    if not lyapunov:
+        env_kwargs["reward"] = config.reward
+    if config.n_envs == 1:
+        env = gym.make(rl.envs.ENV_IDS[config.system], **env_kwargs)
+        template = env.unwrapped
+    else:
+        from rl.vec_env import BatchedVecEnv
+
+        env = BatchedVecEnv(config.system, config.n_envs, **env_kwargs)
+        template = env.envs[0]
+    if not lyapunov:
+        return env, template.task_reward, template
+    reward = _make_lyapunov_reward(config, template.system)
+    if config.n_envs == 1:
+        return LyapunovReward(env, reward), reward, template
+    from rl.vec_env import VecLyapunovReward
+
+    return VecLyapunovReward(env, reward), reward, template
 
 
 def _prepare_run_dir(run: Path) -> None:
@@ -633,7 +672,7 @@ class _Progress(BaseCallback):
         )
 
     def _on_step(self) -> bool:
-        self.bar.update(1)
+        self.bar.update(self.num_timesteps - self.bar.n)
         rows = self.evaluations.rows
         if len(rows) > self._shown:
             self._shown = len(rows)

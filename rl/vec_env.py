@@ -1,17 +1,103 @@
-"""A stable-baselines3 VecEnv wrapper: one batched reward call for all environments.
+"""Vectorised lyapest environments for stable-baselines3: one batched call per step.
+
+:class:`BatchedVecEnv` steps the physics of all its environments as one
+batch: a lyapest system's RK4 step costs about the same for 1 or 32 states
+(numpy's per-call overhead dominates at this size: double pendulum, 10
+substeps, 1.7 ms for one state, 2.1 ms for 8), so 8 environments cost 0.26
+ms per transition instead of 1.7. :class:`VecLyapunovReward` computes the
+Lyapunov rewards of all of them in one call.
 
 Importing this module imports stable-baselines3 (and torch); :mod:`rl` does not.
 """
 
 from __future__ import annotations
 
-import numpy as np
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from copy import deepcopy
 
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecEnvWrapper
+
+from rl.envs import ENV_IDS, EPISODE_STEPS
 from rl.rewards import Reward
 from rl.wrappers import check_reward_matches
 
-__all__ = ["VecLyapunovReward"]
+__all__ = ["BatchedVecEnv", "VecLyapunovReward"]
+
+
+class BatchedVecEnv(DummyVecEnv):
+    """``n_envs`` copies of one lyapest environment whose physics step as one batch.
+
+    Behaves exactly as a :class:`~stable_baselines3.common.vec_env.DummyVecEnv`
+    of ``gym.make(ENV_IDS[system], **env_kwargs)`` environments (same seeds,
+    same observations, rewards, time limit of :data:`rl.envs.EPISODE_STEPS`
+    steps, ``terminal_observation`` and ``TimeLimit.truncated`` in the info of
+    an episode's last step, automatic reset; a test checks it), but
+    :meth:`step_wait` advances all states with one ``system.step`` call and
+    computes the task rewards in one call; each environment then applies its
+    own constraints (:meth:`rl.envs.base.LyapestEnv.constrain`) and makes its
+    observation.
+
+    Parameters
+    ----------
+    system : {"pendulum", "cartpole", "double_pendulum"}
+    n_envs : int
+    **env_kwargs
+        Keywords of the environment (``reward``, ``random_reset``, actuator
+        limit, ...), the same for all.
+
+    Attributes
+    ----------
+    envs : list of LyapestEnv
+        The environments, unwrapped (no gymnasium wrappers: the time limit is
+        counted here).
+    """
+
+    def __init__(self, system: str, n_envs: int, **env_kwargs) -> None:
+        if system not in ENV_IDS:
+            raise ValueError(f"system={system!r} is unknown; valid systems: {', '.join(ENV_IDS)}")
+        if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
+            raise ValueError(f"n_envs={n_envs!r} must be a whole number >= 1")
+        env_id = ENV_IDS[system]
+        super().__init__([lambda: gym.make(env_id, **env_kwargs).unwrapped] * n_envs)
+        self.system = self.envs[0].system
+        self._elapsed = np.zeros(n_envs, dtype=int)
+
+    def reset(self):
+        """Reset all environments (with the seeds of :meth:`seed`, if given)."""
+        self._elapsed[:] = 0
+        return super().reset()
+
+    def step_wait(self):
+        """Advance every environment by one control step, the physics as one batch."""
+        envs, first = self.envs, self.envs[0]
+        actions = np.clip(
+            np.asarray(self.actions, dtype=float).reshape(self.num_envs, -1), -1.0, 1.0
+        )
+        states = np.stack([env.state for env in envs])
+        stepped = self.system.step(states, actions * first.max_action)
+        for env, state in zip(envs, stepped, strict=True):
+            env.state = env.constrain(state)
+        reached = np.stack([env.state for env in envs])
+        rewards = first.task_reward(reached, actions)
+        self._elapsed += 1
+        for i, env in enumerate(envs):
+            obs, info = env.observation(env.state), env._info()
+            done = bool(self._elapsed[i] >= EPISODE_STEPS)
+            # gymnasium's TimeLimit truncates; SB3 bootstraps through a truncation.
+            info["TimeLimit.truncated"] = done
+            if done:
+                info["terminal_observation"] = obs
+                obs, self.reset_infos[i] = env.reset()
+                self._elapsed[i] = 0
+            self.buf_rews[i], self.buf_dones[i], self.buf_infos[i] = rewards[i], done, info
+            self._save_obs(i, obs)
+        return (
+            self._obs_from_buf(),
+            np.copy(self.buf_rews),
+            np.copy(self.buf_dones),
+            deepcopy(self.buf_infos),
+        )
 
 
 class VecLyapunovReward(VecEnvWrapper):

@@ -193,13 +193,26 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
             ``info["state"]`` is the raw state after the step.
         """
         a = np.clip(np.asarray(action, dtype=float).reshape(self.system.action_dim), -1.0, 1.0)
-        self.state = self._advance(self.state, a * self.max_action)
+        self.state = self.constrain(self.system.step(self.state, a * self.max_action))
         reward = float(self.task_reward(self.state, a))
         return self.observation(self.state), reward, False, False, self._info()
 
-    def _advance(self, state: np.ndarray, force: np.ndarray) -> np.ndarray:
-        """One control step of the system (subclasses add constraints)."""
-        return self.system.step(state, force)
+    def constrain(self, state: np.ndarray) -> np.ndarray:
+        """The state after one control step of free dynamics, with the task's constraints.
+
+        :meth:`step` applies it to ``system.step``'s result, and so does
+        :class:`rl.vec_env.BatchedVecEnv` after stepping all its environments
+        as one batch. None by default; the cart-pole's track has walls.
+
+        Parameters
+        ----------
+        state : ndarray of shape (n,)
+
+        Returns
+        -------
+        ndarray of shape (n,)
+        """
+        return state
 
     def _info(self) -> dict[str, Any]:
         return {"state": self.state.copy()}

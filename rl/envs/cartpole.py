@@ -116,8 +116,9 @@ class CartPoleEnv(LyapestEnv):
         self._x, self._v = names.index("x"), names.index("x_dot")
         self._theta, self._w = names.index("theta"), names.index("theta_dot")
 
-    def _advance(self, state: np.ndarray, force: np.ndarray) -> np.ndarray:
-        new = super()._advance(state, force)
+    def constrain(self, state: np.ndarray) -> np.ndarray:
+        """Stop the cart at a wall; see :meth:`rl.envs.base.LyapestEnv.constrain`."""
+        new = np.array(state, dtype=float)  # the caller's array stays as it was
         side = np.sign(new[self._x])
         self._hit_wall = bool(abs(new[self._x]) > self.track_limit)
         if self._hit_wall:

@@ -265,3 +265,74 @@ def test_vec_env_wrapper_computes_the_same_rewards_in_one_batch():
     other = make_reward("quadratic", systems.get("pendulum", dt=0.01))
     with pytest.raises(ValueError, match="build the reward with env.unwrapped.system"):
         VecLyapunovReward(make_vec_env("lyapest/Pendulum-v0", n_envs=2), other)
+
+
+@pytest.mark.parametrize(
+    "system, kwargs",
+    [
+        ("pendulum", {}),
+        ("cartpole", {"reward": "sparse"}),  # hits the walls under bang-bang pushes
+        ("double_pendulum", {"random_reset": True}),
+    ],
+)
+def test_batched_vec_env_equals_a_dummy_vec_env_of_the_same_environments(system, kwargs):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from rl.envs import ENV_IDS, EPISODE_STEPS
+    from rl.vec_env import BatchedVecEnv
+
+    n = 3
+    batched = BatchedVecEnv(system, n, **kwargs)
+    dummy = DummyVecEnv([lambda: gym.make(ENV_IDS[system], **kwargs)] * n)
+    for venv in (batched, dummy):
+        venv.seed(7)
+    np.testing.assert_array_equal(batched.reset(), dummy.reset())
+    rng = np.random.default_rng(0)
+    walls = 0
+    for t in range(EPISODE_STEPS + 20):  # across the time limit and the automatic reset
+        actions = np.sign(rng.uniform(-1, 1, size=(n, 1))).astype(np.float32)
+        obs_b, rew_b, done_b, info_b = batched.step(actions)
+        obs_d, rew_d, done_d, info_d = dummy.step(actions)
+        np.testing.assert_allclose(obs_b, obs_d, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(rew_b, rew_d, rtol=1e-12)
+        np.testing.assert_array_equal(done_b, done_d)
+        assert done_b.all() == (t == EPISODE_STEPS - 1)
+        for b, d in zip(info_b, info_d, strict=True):
+            assert b.keys() == d.keys()
+            np.testing.assert_allclose(b["state"], d["state"], rtol=0, atol=1e-12)
+            assert b["TimeLimit.truncated"] == d["TimeLimit.truncated"]
+            if "terminal_observation" in d:
+                np.testing.assert_allclose(b["terminal_observation"], d["terminal_observation"])
+            walls += bool(b.get("wall"))
+    assert system != "cartpole" or walls > 0
+
+
+def test_batched_vec_env_refuses_bad_arguments():
+    from rl.vec_env import BatchedVecEnv
+
+    with pytest.raises(ValueError, match="system='acrobot' is unknown"):
+        BatchedVecEnv("acrobot", 2)
+    with pytest.raises(ValueError, match="n_envs=0 must be a whole number >= 1"):
+        BatchedVecEnv("pendulum", 0)
+    with pytest.raises(ValueError, match="reward='suple'"):
+        BatchedVecEnv("pendulum", 2, reward="suple")
+
+
+def test_a_rollout_of_a_hanging_policy_stays_at_rest_and_renders_its_frames(tmp_path):
+    from rl.rollout import plot_rollout, rollout
+
+    class Idle:
+        def predict(self, obs, deterministic=True):
+            return np.zeros((len(obs), 1)), None
+
+    result = rollout(Idle(), "double_pendulum", n_frames=5)
+    assert result.states.shape == (201, 4) and result.actions.shape == (200, 1)
+    np.testing.assert_array_equal(result.frame_steps, [0, 50, 100, 150, 200])
+    assert len(result.frames) == 5 and result.frames[0].ndim == 3
+    # From rest (±0.05 noise) with no torque the links hang: far from upright, tip near -2 m.
+    assert result.distances.min() > 2.9 and result.tip_height.max() < -1.9
+    path = plot_rollout(tmp_path / "idle.png", result, "idle")
+    assert path.read_bytes()[:4] == b"\x89PNG"
+    assert rollout(Idle(), "pendulum").tip_height is None
+    with pytest.raises(ValueError, match="n_frames=1 must be at least 2"):
+        rollout(Idle(), "pendulum", n_frames=1)

@@ -102,6 +102,44 @@ def test_relabel_gives_the_reward_of_the_true_next_states():
     np.testing.assert_allclose(model.replay_buffer.rewards[:n, 0], reward(true_next), atol=1e-4)
 
 
+def test_a_buffer_of_batched_environments_gives_each_ones_episodes_and_rewards():
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    from rl.vec_env import BatchedVecEnv
+
+    class RecordAll(VecEnvWrapper):
+        """The true state each environment reached, per step (before any reset)."""
+
+        def __init__(self, venv):
+            super().__init__(venv)
+            self.reached = []
+
+        def reset(self):
+            self.start = np.stack([env.state for env in self.venv.envs])
+            return self.venv.reset()
+
+        def step_wait(self):
+            out = self.venv.step_wait()
+            self.reached.append(np.stack([info["state"] for info in out[3]]))
+            return out
+
+    venv = RecordAll(BatchedVecEnv("pendulum", 3))
+    model = sac_with_buffer(venv, steps=3 * 250, policy_kwargs={"net_arch": [8]})
+    env = venv.venv.envs[0]
+    ds = replay_dataset(model.replay_buffer, env)
+    # 250 steps per environment: one full episode (201 samples) and the next one's 50 steps.
+    assert ds.n_episodes == 6 and ds.episode_lengths().tolist() == [201, 51] * 3
+    reached = np.stack(venv.reached, axis=1)  # (env, time, n)
+    first = ds.states[ds.episodes()[2]]  # environment 1's first episode, from its reset
+    err = wrapped_diff(env.system, first[1:], reached[1, :200])
+    assert np.abs(err).max() < 1e-5
+    reward = make_reward("quadratic", env.system)
+    assert relabel(model.replay_buffer, env, reward) == 750
+    actions = model.replay_buffer.actions[:250].astype(float)  # (time, env, 1)
+    expected = np.stack([reward(reached[j], actions[:, j]) for j in range(3)], axis=1)
+    np.testing.assert_allclose(model.replay_buffer.rewards[:250], expected, atol=1e-4)
+
+
 def test_online_reward_is_zero_until_fitted_then_matches_the_dataset_source(tmp_path):
     system = systems.get("pendulum", dt=CONTROL_DT, substeps=SUBSTEPS)
     online = make_reward("suple", system, source="online", grid=21)

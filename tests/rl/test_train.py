@@ -69,6 +69,11 @@ def tiny(run_dir, **overrides):
         ({"reward": "suple", "source": "online", "learning_starts": 50}, r"learning_starts=50"),
         ({"horizon_seconds": 0}, r"horizon_seconds=0 must be > 0"),
         ({"algorithm": "td3"}, r"algorithm='td3' is unknown; valid algorithms: sac, sbx-sac"),
+        ({"n_envs": 0}, r"n_envs=0 must be a whole number >= 1"),
+        (
+            {"n_envs": 8, "eval_every": 1250, "checkpoint_every": 2500},
+            r"eval_every=1250 must be a multiple of n_envs=8",
+        ),
     ],
 )
 def test_bad_config_values_name_the_field(overrides, match):
@@ -200,6 +205,33 @@ def test_sbx_trains_evaluates_and_reloads_like_sb3(tmp_path):
     assert again["final"]["errors"] == result["final"]["errors"]  # seeded: the same run
 
 
+def test_batched_environments_train_with_one_update_per_transition(tmp_path):
+    options = dict(
+        n_envs=4,
+        gradient_steps=4,
+        reward="suple",
+        source="online",
+        learning_starts=200,
+        refit_every=200,
+        total_steps=800,  # 200 steps, one episode, of each environment
+        eval_every=400,
+        checkpoint_every=400,
+    )
+    run = tmp_path / "batched"
+    result = train(tiny(run, **options)).result
+    assert [r["step"] for r in result["evaluations"]] == [400, 800]
+    assert [r["step"] for r in result["refits"]] == [200, 400, 600, 800]
+    assert result["refits"][-1]["relabelled"] == 800  # all four environments' transitions
+    model = SAC.load(run / "checkpoints" / "step_0000800.zip", device="cpu")
+    assert model.num_timesteps == 800 and model.n_envs == 4
+    # 4 updates per step of the 4 environments, once past learning_starts (SB3 trains
+    # after the rollouts that end at steps 208, ..., 800: 149 of them).
+    assert model._n_updates == 4 * 149
+    lines = (run / "monitor.csv").read_text().splitlines()[1:]  # under the JSON header
+    episodes = list(csv.DictReader(lines))
+    assert len(episodes) == 4 and {row["l"] for row in episodes} == {"200"}
+
+
 def test_the_same_seed_gives_the_same_run_and_the_final_model_is_kept(tmp_path):
     first = train(tiny(tmp_path / "a", total_steps=250))
     second = train(tiny(tmp_path / "b", total_steps=250))
@@ -287,6 +319,10 @@ def test_smoke_train_evaluate_table_in_a_subprocess(tmp_path):
     final = json.loads((run / RESULT_FILE).read_text())["final"]
     assert report["models"]["final"]["test_error"] == pytest.approx(final["test_error"])
     assert (run / "evaluation.png").read_bytes()[:4] == b"\x89PNG"
+
+    drawn = _suple("rollout", str(run), "--frames", "4", cwd=tmp_path, env=env)
+    assert drawn.returncode == 0, drawn.stderr
+    assert (run / "rollout.png").read_bytes()[:4] == b"\x89PNG"
 
     table = _suple("table", str(results), "--out", str(tmp_path / "out"), cwd=tmp_path, env=env)
     assert table.returncode == 0, table.stderr

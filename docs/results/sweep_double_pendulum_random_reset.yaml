@@ -1,0 +1,36 @@
+# The double pendulum experiment of issue 6 (docs/rl.md, "The double pendulum"):
+# six rewards with auxiliary exploration (random resets), 3 seeds, 300k steps each.
+#
+#   suple sweep docs/results/sweep_double_pendulum.yaml
+#   suple table docs/results/runs/double_pendulum --out docs/results/double_pendulum
+#
+# 18 runs of 300k steps: about 6 CPU-hours with sbx-sac (about 250 steps/s per
+# core, the environment's 10 RK4 substeps cost as much as the update), i.e.
+# 25 minutes on 16 cores; this 2-core machine ran seed 0 of four rewards
+# (sweep_stage_double_pendulum_seed0.yaml). Stop and rerun at any time.
+results_dir: docs/results/runs/double_pendulum_random_reset
+systems: [double_pendulum]
+rewards: [suple-model, suple-dataset, suple-online, maxle-dataset, quadratic, sparse]
+seeds: 3
+total_steps: 300000
+workers: 2
+train:
+  random_reset: true   # auxiliary exploration: training episodes start at random states; tests at rest
+  algorithm: sbx-sac
+  # 1 s, not the paper's 2 s: along the straight swing-up line (theta2 = 0, at
+  # rest) SuPLE rises monotonically from rest (0.71 nat/s) to 2.47 at theta1 = 2.5
+  # rad and reaches 3.57 upright, and rest is not a local maximum; at 2 s the line
+  # is flat to theta1 = 2 rad with a dip below rest (0.61), at 0.5 s rest is a
+  # local maximum (2.58) with a valley of 0.60 on the way up
+  # (docs/results/double_pendulum_horizon.py).
+  horizon_seconds: 1.0
+  learning_rate: 4.04e-4
+  gamma: 0.9707
+  net_arch: [64, 64]
+  batch_size: 256
+  learning_starts: 1000
+  train_freq: 1
+  gradient_steps: 1
+  refit_every: 10000
+  eval_every: 10000
+  checkpoint_every: 50000
