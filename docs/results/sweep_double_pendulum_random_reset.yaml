@@ -4,9 +4,9 @@
 #   suple sweep docs/results/sweep_double_pendulum.yaml
 #   suple table docs/results/runs/double_pendulum --out docs/results/double_pendulum
 #
-# 18 runs of 300k steps: about 6 CPU-hours with sbx-sac (about 250 steps/s per
-# core, the environment's 10 RK4 substeps cost as much as the update), i.e.
-# 25 minutes on 16 cores; this 2-core machine ran seed 0 of four rewards
+# 18 runs of 300k steps: about 3 CPU-hours with sbx-sac and 8 batched
+# environments (about 600 steps/s per core; benchmarks/bench_train.py), i.e.
+# 15 minutes on 16 cores; this 2-core machine ran seed 0 of five rewards
 # (sweep_stage_double_pendulum_seed0.yaml). Stop and rerun at any time.
 results_dir: docs/results/runs/double_pendulum_random_reset
 systems: [double_pendulum]
@@ -17,6 +17,7 @@ workers: 2
 train:
   random_reset: true   # auxiliary exploration: training episodes start at random states; tests at rest
   algorithm: sbx-sac
+  n_envs: 8            # 8 environments stepped as one batch, 8 updates per batch step
   # 1 s, not the paper's 2 s: along the straight swing-up line (theta2 = 0, at
   # rest) SuPLE rises monotonically from rest (0.71 nat/s) to 2.47 at theta1 = 2.5
   # rad and reaches 3.57 upright, and rest is not a local maximum; at 2 s the line
@@ -30,7 +31,7 @@ train:
   batch_size: 256
   learning_starts: 1000
   train_freq: 1
-  gradient_steps: 1
+  gradient_steps: 8
   refit_every: 10000
   eval_every: 10000
   checkpoint_every: 50000

@@ -4,8 +4,8 @@
 #   suple table docs/results/runs/pendulum_cartpole --out docs/results/pendulum_cartpole
 #
 # Stop it at any time and run the same command again: finished runs are
-# skipped, unfinished ones restart. 36 runs of 100k steps, about 1.5 h on two
-# cores with sbx-sac, 10 min on 16.
+# skipped, unfinished ones restart. 36 runs of 100k steps, about 1.2 h on two
+# cores (sbx-sac, 8 batched environments), 10 min on 16.
 results_dir: docs/results/runs/pendulum_cartpole   # relative to the repository root; checkpoints stay out of git
 systems: [pendulum, cartpole]
 rewards:
@@ -23,6 +23,10 @@ train:                # the same for every run; TrainConfig's defaults except th
   # on a CPU (benchmarks/bench_train.py), so that 3 seeds fit this machine.
   # Seed 0 of the pendulum with SB3's SAC: sweep_stage1_pendulum_seed0.yaml.
   algorithm: sbx-sac
+  # 8 environments stepped as one batch (rl.vec_env.BatchedVecEnv), 8 updates
+  # per step of the batch: still one update per transition, 2.7x faster than
+  # one environment here; the pendulum learns the same (sweep_pendulum_sbx_n1.yaml).
+  n_envs: 8
   # SuPLE/MaxLE horizon, chosen per system so that rest is not a local
   # maximum of the landscape (docs/rl.md, "The horizon, decided on evidence"):
   #   pendulum  0.4 s: rest 2.74, valley 0.20, upright 4.21 -> SAC stays at rest
@@ -37,7 +41,7 @@ train:                # the same for every run; TrainConfig's defaults except th
   batch_size: 256
   learning_starts: 1000
   train_freq: 1
-  gradient_steps: 1
+  gradient_steps: 8
   refit_every: 5000
   eval_every: 5000
   checkpoint_every: 10000

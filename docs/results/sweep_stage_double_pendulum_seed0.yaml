@@ -1,16 +1,18 @@
 # What this 2-core machine could afford of sweep_double_pendulum.yaml: seed 0
-# of four rewards from rest (about 80 CPU-minutes). Same results_dir and
-# settings, so the full sweep skips these runs.
+# of five rewards from rest (about 60 CPU-minutes; suple-online is left out: a
+# refit of its 15^4 landscape costs 2-3 minutes, 30 of them per run). Same
+# results_dir and settings, so the full sweep skips these runs.
 #
 #   suple sweep docs/results/sweep_stage_double_pendulum_seed0.yaml
 results_dir: docs/results/runs/double_pendulum
 systems: [double_pendulum]
-rewards: [suple-model, suple-dataset, quadratic, sparse]
+rewards: [suple-model, suple-dataset, maxle-dataset, quadratic, sparse]
 seeds: [0]
 total_steps: 300000
 workers: 2
 train:
   algorithm: sbx-sac
+  n_envs: 8            # 8 environments stepped as one batch, 8 updates per batch step
   horizon_seconds: 1.0   # see sweep_double_pendulum.yaml
   learning_rate: 4.04e-4
   gamma: 0.9707
@@ -18,7 +20,7 @@ train:
   batch_size: 256
   learning_starts: 1000
   train_freq: 1
-  gradient_steps: 1
+  gradient_steps: 8
   refit_every: 10000
   eval_every: 10000
   checkpoint_every: 50000
