@@ -42,6 +42,7 @@ __all__ = [
     "Evaluation",
     "evaluate_policy",
     "evaluate_run",
+    "saved_models",
 ]
 
 #: Success: mean distance to upright over the last quarter of a test episode
@@ -219,18 +220,9 @@ def evaluate_run(
         If the folder is not a run or holds no checkpoint yet.
     """
     from rl.algorithms import load_agent  # torch/JAX only when a model is loaded
-    from rl.train import TrainConfig, checkpoint_paths
 
     run = Path(run_dir)
-    config_file = run / "config.json"
-    if not config_file.is_file():
-        raise ValueError(f"{run} is not a training run: it has no config.json")
-    config = TrainConfig.from_dict(json.loads(config_file.read_text()))
-    saved = checkpoint_paths(run)
-    if not saved:
-        raise ValueError(f"{run} has no checkpoint yet under {run / 'checkpoints'}")
-    choice = _choose(run, saved, checkpoints)
-
+    config, choice = saved_models(run, checkpoints)
     models: dict[str, dict[str, Any]] = {}
     curves: dict[str, np.ndarray] = {}
     for name, (step, path) in choice.items():
@@ -246,6 +238,41 @@ def evaluate_run(
     if plot:
         _plot_distances(run / "evaluation.png", curves, config)
     return report
+
+
+def saved_models(run_dir: str | os.PathLike, which: str = "final"):
+    """A run's configuration and the checkpoints ``which`` names.
+
+    Parameters
+    ----------
+    run_dir : str or PathLike
+    which : {"final", "best", "all"}
+        As ``checkpoints`` of :func:`evaluate_run`.
+
+    Returns
+    -------
+    config : rl.train.TrainConfig
+    chosen : dict of str to (int, Path)
+        ``"final"``, ``"best_by_train_reward"`` or ``"step_<k>"`` to the
+        checkpoint's step and file.
+
+    Raises
+    ------
+    ValueError
+        If the folder is not a run, holds no checkpoint yet, or ``which``
+        needs a finished run.
+    """
+    from rl.train import TrainConfig, checkpoint_paths
+
+    run = Path(run_dir)
+    config_file = run / "config.json"
+    if not config_file.is_file():
+        raise ValueError(f"{run} is not a training run: it has no config.json")
+    config = TrainConfig.from_dict(json.loads(config_file.read_text()))
+    saved = checkpoint_paths(run)
+    if not saved:
+        raise ValueError(f"{run} has no checkpoint yet under {run / 'checkpoints'}")
+    return config, _choose(run, saved, which)
 
 
 def _choose(run: Path, saved: dict[int, Path], which: str) -> dict[str, tuple[int, Path]]:

@@ -11,7 +11,6 @@ time. A reader sees at a glance what "balanced", "spins over the top" and
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +20,7 @@ import numpy as np
 
 import rl.envs
 from lyapest._atomic import atomic_path
-from rl.evaluate import SUCCESS_THRESHOLD, TEST_SEED, Policy
+from rl.evaluate import SUCCESS_THRESHOLD, TEST_SEED, Policy, saved_models
 from rl.rewards import upright_error
 
 __all__ = ["Rollout", "rollout", "plot_rollout", "rollout_run"]
@@ -194,26 +193,14 @@ def rollout_run(
         The PNG written.
     """
     from rl.algorithms import load_agent
-    from rl.train import TrainConfig, checkpoint_paths
 
-    run = Path(run_dir)
-    config_file = run / "config.json"
-    if not config_file.is_file():
-        raise ValueError(f"{run} is not a training run: it has no config.json")
-    config = TrainConfig.from_dict(json.loads(config_file.read_text()))
-    saved = checkpoint_paths(run)
-    if not saved:
-        raise ValueError(f"{run} has no checkpoint yet under {run / 'checkpoints'}")
-    if checkpoint == "final":
-        step, path = max(saved.items())
-    elif checkpoint == "best":
-        result_file = run / "result.json"
-        if not result_file.is_file():
-            raise ValueError(f"{run} is not finished (no result.json): the best is not known yet")
-        best = json.loads(result_file.read_text())["best_by_train_reward"]
-        step, path = best["step"], run / best["path"]
-    else:
+    if checkpoint not in ("final", "best"):
         raise ValueError(f"checkpoint={checkpoint!r} must be 'final' or 'best'")
+    run = Path(run_dir)
+    config, chosen = saved_models(run, checkpoint)
+    if checkpoint == "best" and "best_by_train_reward" not in chosen:
+        raise ValueError(f"{run} has no best-by-training-reward checkpoint (no episode ended)")
+    step, path = chosen["final" if checkpoint == "final" else "best_by_train_reward"]
     model = load_agent(config.algorithm, path)
     result = rollout(model, config.system, n_frames=n_frames, env_kwargs=config.env_kwargs())
     last = result.distances[-(result.distances.size // 4) :].mean()
