@@ -1,4 +1,4 @@
-"""The double pendulum's model SuPLE at three horizons: is there a ridge from rest to upright?
+"""The double pendulum's model SuPLE at three horizons: a ridge from rest to upright.
 
 Writes ``double_pendulum_horizon/horizons.md`` (the table of docs/rl.md) and
 ``double_pendulum_horizon/horizons.png``. Seeded; about a minute on one core.
@@ -41,11 +41,13 @@ OUT = Path(__file__).with_suffix("").with_name("double_pendulum_horizon")
 
 
 def suple(system, states, seconds):
+    """Model SuPLE (nat/s) at ``states`` over a horizon of ``seconds``, zero torque."""
     lam = model_spectrum(system, states, int(round(seconds / system.dt)))
     return np.clip(lam, 0.0, None).sum(axis=-1)
 
 
 def main() -> None:
+    """Compute the three horizons' numbers, write the table and the figure."""
     system = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped.system
     rng = np.random.default_rng(0)
     ranges = DEFAULT_RANGES["double_pendulum"]
