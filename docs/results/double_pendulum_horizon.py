@@ -93,9 +93,7 @@ def main() -> None:
     fig, axes = plt.subplots(1, 1 + len(HORIZONS), figsize=(15, 3.8), layout="constrained")
     for seconds, profile in profiles.items():
         axes[0].plot(line[:, 0], profile, label=f"{seconds:g} s")
-    axes[0].set(
-        xlabel="θ1 (rad), θ2 = 0, at rest", ylabel="SuPLE (nat/s)", title="rest → upright"
-    )
+    axes[0].set(xlabel="θ1 (rad), θ2 = 0, at rest", ylabel="SuPLE (nat/s)", title="rest → upright")
     axes[0].legend()
     for ax, (seconds, values) in zip(axes[1:], scatters.items(), strict=True):
         ax.scatter(height, values, s=2, alpha=0.3)
