@@ -1,12 +1,15 @@
-# What this 2-core machine could afford of sweep_double_pendulum_random_reset.yaml: seed 0
-# of five rewards with random resets (about 60 CPU-minutes; suple-online is left out: a
-# refit of its 15^4 landscape costs 2-3 minutes, 30 of them per run). Same
-# results_dir and settings, so the full sweep skips these runs.
+# What this 2-core machine could afford of
+# sweep_double_pendulum_random_reset.yaml: seed 0 of SuPLE-model, quadratic
+# and sparse with random resets. The two stage files ran side by side, one
+# process each, about 40 minutes; the other rewards and seeds, and suple-
+# online (its 15^4 landscape refits cost 2-3 minutes each, 30 per run), are
+# left for a larger machine. Same results_dir and settings as the full sweep,
+# which therefore skips these runs.
 #
 #   suple sweep docs/results/sweep_stage_double_pendulum_random_reset_seed0.yaml
 results_dir: docs/results/runs/double_pendulum_random_reset
 systems: [double_pendulum]
-rewards: [suple-model, suple-dataset, maxle-dataset, quadratic, sparse]
+rewards: [suple-model, quadratic, sparse]
 seeds: [0]
 total_steps: 300000
 workers: 2
