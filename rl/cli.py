@@ -207,16 +207,25 @@ def _add_table(sub) -> None:
     p.add_argument("results_dir", metavar="RESULTS_DIR")
     p.add_argument("--out", help="output folder (default RESULTS_DIR)")
     p.add_argument("--no-plots", action="store_true")
+    p.add_argument("--rollouts", action="store_true", help="also draw the best run of each reward")
     p.set_defaults(run=_run_table)
 
 
 def _run_table(args) -> int:
     from rl.table import write_table
 
-    written = write_table(args.results_dir, args.out, plots=not args.no_plots)
+    if args.rollouts:
+        from rl.algorithms import one_thread
+
+        one_thread("sac")
+    written = write_table(
+        args.results_dir, args.out, plots=not args.no_plots, rollouts=args.rollouts
+    )
     print(written["table"], end="")
     for path in written["files"]:
         print(f"wrote {path}")
+    for path in written["skipped"]:
+        print(f"not drawn (no checkpoint on this machine): {path}")
     return 0
 
 

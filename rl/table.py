@@ -19,6 +19,11 @@ none and are left out, and counted) and writes, into ``--out`` (default
     Test error and success rate against training steps, one line per reward
     (mean over seeds, the band spans the seeds' min to max), as in the
     paper's Figures 2 (pendulum), 4 (cart-pole) and 5 (double pendulum).
+``rollout_<system>_<reward>.png`` (``--rollouts``)
+    For the best run of each reward (lowest final test error), its final
+    model on the first test trajectory (:mod:`rl.rollout`): frames, distance
+    to upright, tip height. Needs the run's checkpoints, which are not in
+    git: runs without them are skipped and listed.
 """
 
 from __future__ import annotations
@@ -203,7 +208,11 @@ def _mean_std(values: np.ndarray) -> str:
 
 
 def write_table(
-    results_dir: str | os.PathLike, out: str | os.PathLike | None = None, *, plots: bool = True
+    results_dir: str | os.PathLike,
+    out: str | os.PathLike | None = None,
+    *,
+    plots: bool = True,
+    rollouts: bool = False,
 ) -> dict[str, Any]:
     """Write ``table.md``, ``runs.csv``, ``curves.csv`` and the learning-curve plots.
 
@@ -213,12 +222,14 @@ def write_table(
     out : str or PathLike, optional
         Default ``results_dir``.
     plots : bool, default=True
+    rollouts : bool, default=False
+        Also draw the best run of each reward (see the module docstring).
 
     Returns
     -------
     dict
         ``table`` (the Markdown), ``files`` (paths written), ``runs``,
-        ``unfinished``.
+        ``unfinished``, ``skipped`` (runs not drawn: no checkpoint).
     """
     rows, unfinished = load_results(results_dir)
     out_dir = Path(results_dir if out is None else out)
@@ -246,7 +257,24 @@ def write_table(
             path = out_dir / f"learning_curves_{system}.png"
             _plot_curves(path, [r for r in rows if r.system == system], system)
             files.append(path)
-    return {"table": table + note, "files": files, "runs": len(rows), "unfinished": unfinished}
+    skipped = []
+    if rollouts:
+        from rl.rollout import rollout_run
+        from rl.train import checkpoint_paths
+
+        for (system, group), runs in _groups(rows).items():
+            best = min(runs, key=lambda r: (float(r.errors.mean()), r.seed))
+            if not checkpoint_paths(best.path):
+                skipped.append(str(best.path))
+                continue
+            files.append(rollout_run(best.path, out_dir / f"rollout_{system}_{group}.png"))
+    return {
+        "table": table + note,
+        "files": files,
+        "runs": len(rows),
+        "unfinished": unfinished,
+        "skipped": skipped,
+    }
 
 
 def _run_record(row: RunRow, root: Path) -> dict[str, Any]:

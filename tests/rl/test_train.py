@@ -324,8 +324,11 @@ def test_smoke_train_evaluate_table_in_a_subprocess(tmp_path):
     assert drawn.returncode == 0, drawn.stderr
     assert (run / "rollout.png").read_bytes()[:4] == b"\x89PNG"
 
-    table = _suple("table", str(results), "--out", str(tmp_path / "out"), cwd=tmp_path, env=env)
+    out = str(tmp_path / "out")
+    table = _suple("table", str(results), "--out", out, "--rollouts", cwd=tmp_path, env=env)
     assert table.returncode == 0, table.stderr
+    drawn = tmp_path / "out" / "rollout_pendulum_suple-model.png"
+    assert drawn.read_bytes()[:4] == b"\x89PNG"
     assert "| pendulum | suple-model | 1 | 300 |" in table.stdout
     assert (tmp_path / "out" / "learning_curves_pendulum.png").read_bytes()[:4] == b"\x89PNG"
     assert (tmp_path / "out" / "table.md").read_text().startswith("| system | reward |")
