@@ -4,10 +4,11 @@
 #   suple sweep docs/results/sweep_double_pendulum.yaml
 #   suple table docs/results/runs/double_pendulum --out docs/results/double_pendulum
 #
-# 18 runs of 300k steps: about 3 CPU-hours with sbx-sac and 8 batched
-# environments (about 600 steps/s per core; benchmarks/bench_train.py), i.e.
-# 15 minutes on 16 cores; this 2-core machine ran seed 0 of five rewards
-# (sweep_stage_double_pendulum_seed0.yaml). Stop and rerun at any time.
+# 18 runs of 300k steps: about 5 CPU-hours with sbx-sac and 8 batched
+# environments (6.5 CPU-minutes of training per run, measured; the 3
+# suple-online runs about an hour each, their landscape refits dominate),
+# about an hour on 16 cores. This 2-core machine ran seed 0 of a few rewards
+# (sweep_stage_double_pendulum*_seed0.yaml). Stop and rerun at any time.
 results_dir: docs/results/runs/double_pendulum_random_reset
 systems: [double_pendulum]
 rewards: [suple-model, suple-dataset, suple-online, maxle-dataset, quadratic, sparse]
