@@ -1,7 +1,7 @@
 # What this 2-core machine could afford of
-# sweep_double_pendulum_random_reset.yaml: seed 0 of quadratic and SuPLE-model
-# with random resets. They ran beside sweep_stage_double_pendulum_seed0.yaml
-# after the pendulum and cart-pole sweep (5 runs on 2 cores); the other
+# sweep_double_pendulum_random_reset.yaml: seed 0 of quadratic, SuPLE-model,
+# SuPLE-dataset and sparse with random resets. They ran beside sweep_stage_double_pendulum_seed0.yaml
+# after the pendulum and cart-pole sweep (9 runs on 2 cores); the other
 # rewards and seeds, and suple-online (its 15^4 landscape refits cost about 2
 # minutes each, 30 per run), are left for a larger machine. Same results_dir
 # and settings as the full sweep, which therefore skips these runs.
@@ -9,7 +9,7 @@
 #   suple sweep docs/results/sweep_stage_double_pendulum_random_reset_seed0.yaml
 results_dir: docs/results/runs/double_pendulum_random_reset
 systems: [double_pendulum]
-rewards: [quadratic, suple-model]
+rewards: [quadratic, suple-model, suple-dataset, sparse]
 seeds: [0]
 total_steps: 300000
 workers: 2
