@@ -12,14 +12,18 @@ from pathlib import Path
 
 from rl.algorithms import load_agent, one_thread
 from rl.rollout import rollout
+from rl.train import checkpoint_paths
 
 
 def main() -> None:
     """Print the maximum tip height, the last quarter's mean and the closest approach."""
     one_thread("sbx-sac")
-    for run in sorted(Path("docs/results/runs").glob("double_pendulum*/double_pendulum/*/seed*")):
+    for result_file in sorted(
+        Path("docs/results/runs").glob("double_pendulum*/*/*/*/result.json")
+    ):
+        run = result_file.parent  # finished runs only
         config = json.loads((run / "config.json").read_text())
-        final = max((run / "checkpoints").glob("step_*.zip"))
+        final = max(checkpoint_paths(run).items())[1]
         result = rollout(load_agent(config["algorithm"], final), "double_pendulum", n_frames=2)
         tip = result.tip_height
         print(
