@@ -33,6 +33,7 @@ import numpy as np
 
 import rl.envs
 from lyapest._atomic import atomic_path
+from rl.envs.base import step_together
 from rl.rewards import upright_error
 
 __all__ = [
@@ -124,7 +125,8 @@ def evaluate_policy(
 ) -> Evaluation:
     """Run the test trajectories of a policy from rest and measure the test error.
 
-    The trajectories step together: one batched ``policy.predict`` per step.
+    The trajectories step together: one batched ``policy.predict`` and one
+    :func:`rl.envs.base.step_together` per step.
 
     Parameters
     ----------
@@ -159,20 +161,19 @@ def evaluate_policy(
         raise ValueError(f"unknown system {system!r}; valid systems: {', '.join(rl.envs.ENV_IDS)}")
     if int(n_trajectories) < 1:
         raise ValueError(f"n_trajectories={n_trajectories!r} must be at least 1")
+    n_trajectories = int(n_trajectories)
     kwargs = {**dict(env_kwargs or {}), "random_reset": False}
-    envs = [gym.make(rl.envs.ENV_IDS[system], **kwargs) for _ in range(int(n_trajectories))]
-    n_steps = envs[0].spec.max_episode_steps
-    obs = np.stack([env.reset(seed=seed + i)[0] for i, env in enumerate(envs)])
-    states = np.empty((len(envs), n_steps, envs[0].unwrapped.system.state_dim))
+    envs = [gym.make(rl.envs.ENV_IDS[system], **kwargs).unwrapped for _ in range(n_trajectories)]
+    n_steps = rl.envs.EPISODE_STEPS
+    for i, env in enumerate(envs):
+        env.reset(seed=seed + i)
+    sys_obj = envs[0].system
+    states = np.empty((len(envs), n_steps, sys_obj.state_dim))
     for t in range(n_steps):
+        obs = envs[0].observations(np.stack([env.state for env in envs]))
         actions, _ = policy.predict(obs, deterministic=True)
-        actions = np.asarray(actions, dtype=np.float32).reshape(len(envs), -1)
-        for i, env in enumerate(envs):
-            obs[i], _, _, _, info = env.step(actions[i])
-            states[i, t] = info["state"]
-    for env in envs:
-        env.close()
-    sys_obj = envs[0].unwrapped.system
+        step_together(envs, np.asarray(actions, dtype=np.float32))  # as a VecEnv gets them
+        states[:, t] = [env.state for env in envs]
     distances = upright_error(sys_obj, states.reshape(-1, sys_obj.state_dim)).reshape(
         len(envs), n_steps
     )

@@ -19,6 +19,7 @@ import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecEnvWrapper
 
 from rl.envs import ENV_IDS, EPISODE_STEPS
+from rl.envs.base import step_together
 from rl.rewards import Reward
 from rl.wrappers import check_reward_matches
 
@@ -33,10 +34,9 @@ class BatchedVecEnv(DummyVecEnv):
     same observations, rewards, time limit of :data:`rl.envs.EPISODE_STEPS`
     steps, ``terminal_observation`` and ``TimeLimit.truncated`` in the info of
     an episode's last step, automatic reset; a test checks it), but
-    :meth:`step_wait` advances all states with one ``system.step`` call and
-    computes the task rewards in one call; each environment then applies its
-    own constraints (:meth:`rl.envs.base.LyapestEnv.constrain`) and makes its
-    observation.
+    :meth:`step_wait` advances them all with one
+    :func:`rl.envs.base.step_together` (one ``system.step`` call, one task
+    reward call) and makes their observations as one batch.
 
     Parameters
     ----------
@@ -70,19 +70,12 @@ class BatchedVecEnv(DummyVecEnv):
 
     def step_wait(self):
         """Advance every environment by one control step, the physics as one batch."""
-        envs, first = self.envs, self.envs[0]
-        actions = np.clip(
-            np.asarray(self.actions, dtype=float).reshape(self.num_envs, -1), -1.0, 1.0
-        )
-        states = np.stack([env.state for env in envs])
-        stepped = self.system.step(states, actions * first.max_action)
-        for env, state in zip(envs, stepped, strict=True):
-            env.state = env.constrain(state)
-        reached = np.stack([env.state for env in envs])
-        rewards = first.task_reward(reached, actions)
+        envs = self.envs
+        rewards = step_together(envs, self.actions)
+        observations = envs[0].observations(np.stack([env.state for env in envs]))
         self._elapsed += 1
-        for i, env in enumerate(envs):
-            obs, info = env.observation(env.state), env._info()
+        for i, (env, obs) in enumerate(zip(envs, observations, strict=True)):
+            info = env._info()
             done = bool(self._elapsed[i] >= EPISODE_STEPS)
             # gymnasium's TimeLimit truncates; SB3 bootstraps through a truncation.
             info["TimeLimit.truncated"] = done

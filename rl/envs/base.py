@@ -17,6 +17,7 @@ exploration).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, ClassVar, SupportsFloat
 
 import gymnasium as gym
@@ -29,7 +30,7 @@ from lyapest.landscape import DEFAULT_RANGES
 from lyapest.systems.base import System
 from rl.rewards import Reward, make_reward
 
-__all__ = ["LyapestEnv", "Canvas", "CONTROL_DT", "SUBSTEPS", "EPISODE_STEPS"]
+__all__ = ["LyapestEnv", "Canvas", "step_together", "CONTROL_DT", "SUBSTEPS", "EPISODE_STEPS"]
 
 #: Control step in s; the action is held over it.
 CONTROL_DT = 0.1
@@ -125,15 +126,28 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
         -------
         ndarray of shape (obs_dim,), float32
         """
-        parts = []
+        return self.observations(np.asarray(state)[None])[0]
+
+    def observations(self, states: np.ndarray) -> np.ndarray:
+        """The observations of a batch of states (:meth:`observation` for each).
+
+        Parameters
+        ----------
+        states : ndarray of shape (batch, n)
+
+        Returns
+        -------
+        ndarray of shape (batch, obs_dim), float32
+        """
+        columns = []
         k = 0
         for i, (_, periodic) in enumerate(self._coords()):
             if periodic:
-                parts += [np.cos(state[i]), np.sin(state[i])]
+                columns += [np.cos(states[:, i]), np.sin(states[:, i])]
             else:
-                parts.append(np.clip(state[i], -self._limits[k], self._limits[k]))
+                columns.append(np.clip(states[:, i], -self._limits[k], self._limits[k]))
                 k += 1
-        return np.array(parts, dtype=np.float32)
+        return np.stack(columns, axis=1).astype(np.float32)
 
     # -- gymnasium API ----------------------------------------------------------
     def reset(
@@ -192,17 +206,15 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
             (``truncated``, from the registration's ``max_episode_steps``).
             ``info["state"]`` is the raw state after the step.
         """
-        a = np.clip(np.asarray(action, dtype=float).reshape(self.system.action_dim), -1.0, 1.0)
-        self.state = self.constrain(self.system.step(self.state, a * self.max_action))
-        reward = float(self.task_reward(self.state, a))
+        reward = float(step_together([self], action)[0])
         return self.observation(self.state), reward, False, False, self._info()
 
     def constrain(self, state: np.ndarray) -> np.ndarray:
         """The state after one control step of free dynamics, with the task's constraints.
 
-        :meth:`step` applies it to ``system.step``'s result, and so does
-        :class:`rl.vec_env.BatchedVecEnv` after stepping all its environments
-        as one batch. None by default; the cart-pole's track has walls.
+        :func:`step_together` (behind :meth:`step`) applies it to each
+        environment's row of ``system.step``'s result. None by default; the
+        cart-pole's track has walls.
 
         Parameters
         ----------
@@ -230,6 +242,39 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _draw(self, state: np.ndarray) -> np.ndarray:
         raise NotImplementedError
+
+
+def step_together(envs: Sequence[LyapestEnv], actions) -> np.ndarray:
+    """Advance environments of one kind by one control step, their physics as one batch.
+
+    The one place where an environment steps: :meth:`LyapestEnv.step` is a
+    batch of one, :class:`rl.vec_env.BatchedVecEnv` and
+    :func:`rl.evaluate.evaluate_policy` pass all their environments. Actions
+    are clipped to [-1, 1] and scaled to the actuator limit, one
+    ``system.step`` call advances every state (it costs about the same for 1
+    or 32 states), each environment applies its :meth:`~LyapestEnv.constrain`,
+    and one call computes the task rewards.
+
+    Parameters
+    ----------
+    envs : sequence of LyapestEnv
+        Unwrapped, all of one class and actuator limit; their ``state`` is
+        updated.
+    actions : array_like of shape (len(envs), m)
+        Normalised actions.
+
+    Returns
+    -------
+    ndarray of shape (len(envs),)
+        The task rewards of the states reached.
+    """
+    first = envs[0]
+    a = np.asarray(actions, dtype=float).reshape(len(envs), first.system.action_dim)
+    a = np.clip(a, -1.0, 1.0)
+    stepped = first.system.step(np.stack([env.state for env in envs]), a * first.max_action)
+    for env, state in zip(envs, stepped, strict=True):
+        env.state = env.constrain(state)
+    return first.task_reward(np.stack([env.state for env in envs]), a)
 
 
 class Canvas:
