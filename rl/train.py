@@ -9,7 +9,7 @@ writes one run folder:
 =====================  ==================================================
 ``config.json``        the :class:`TrainConfig`, written first
 ``monitor.csv``        one row per training episode (stable-baselines3
-                       ``Monitor``: return of the training reward ``r``,
+                       ``VecMonitor``: return of the training reward ``r``,
                        length ``l``, wall time ``t``)
 ``eval.csv``           one row per evaluation: ``step``, ``test_error``,
                        ``test_error_std``, ``success_rate``,
@@ -63,10 +63,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import VecMonitor
 from tqdm.auto import tqdm
@@ -79,7 +77,7 @@ from rl.algorithms import ALGORITHMS, make_agent, one_thread, versions
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD, evaluate_policy
 from rl.online import OnlineRefit
 from rl.rewards import REWARDS, SOURCES, make_reward
-from rl.wrappers import LyapunovReward
+from rl.vec_env import BatchedVecEnv, VecLyapunovReward
 
 __all__ = ["TrainConfig", "TrainResult", "train", "checkpoint_paths", "RESULT_FILE"]
 
@@ -481,8 +479,7 @@ def train(config: TrainConfig, *, callbacks: Sequence = ()) -> TrainResult:
     # -- 4. the run folder: an unfinished run's files are cleared ------------------------
     _prepare_run_dir(run)
     _write_json(run / "config.json", config.to_dict())
-    monitor = str(run / "monitor.csv")
-    env = Monitor(env, filename=monitor) if config.n_envs == 1 else VecMonitor(env, monitor)
+    env = VecMonitor(env, str(run / "monitor.csv"))
 
     # -- 5. the agent --------------------------------------------------------------
     model = make_agent(
@@ -551,31 +548,21 @@ def _finished_result(run: Path, config: TrainConfig) -> dict | None:
 
 
 def _make_env(config: TrainConfig):
-    """The training environment, its reward, and one unwrapped environment (the layout).
+    """The training environments, their reward, and one unwrapped environment (the layout).
 
-    One gymnasium environment for ``n_envs=1``; else a
-    :class:`~rl.vec_env.BatchedVecEnv`, the Lyapunov rewards computed for the
-    whole batch (:class:`~rl.vec_env.VecLyapunovReward`).
+    A :class:`~rl.vec_env.BatchedVecEnv` of ``n_envs`` environments (one by
+    default), the Lyapunov rewards computed for the whole batch
+    (:class:`~rl.vec_env.VecLyapunovReward`).
     """
     env_kwargs = {**config.env_kwargs(), "random_reset": config.random_reset}
     lyapunov = config.reward in _LYAPUNOV
     if not lyapunov:
         env_kwargs["reward"] = config.reward
-    if config.n_envs == 1:
-        env = gym.make(rl.envs.ENV_IDS[config.system], **env_kwargs)
-        template = env.unwrapped
-    else:
-        from rl.vec_env import BatchedVecEnv
-
-        env = BatchedVecEnv(config.system, config.n_envs, **env_kwargs)
-        template = env.envs[0]
+    env = BatchedVecEnv(config.system, config.n_envs, **env_kwargs)
+    template = env.envs[0]
     if not lyapunov:
         return env, template.task_reward, template
     reward = _make_lyapunov_reward(config, template.system)
-    if config.n_envs == 1:
-        return LyapunovReward(env, reward), reward, template
-    from rl.vec_env import VecLyapunovReward
-
     return VecLyapunovReward(env, reward), reward, template
 
 
