@@ -4,26 +4,27 @@ Both are Soft Actor-Critic (Haarnoja et al. 2018) with the same
 hyperparameters, the stable-baselines3 API, replay buffer, callbacks and
 checkpoint format; they differ in the array library that does the update:
 
-============  ==========================================  ======================
-name          implementation                              one update (64×64,
-                                                          batch 256, 1 core)
-============  ==========================================  ======================
-``sac``       :class:`stable_baselines3.SAC` (PyTorch)    about 4 ms
-``sbx-sac``   :class:`sbx.SAC` (JAX, one jit-compiled     about 0.6 ms
+============  ==========================================  =====================
+name          implementation                              pendulum, 1 env,
+                                                          steps/s of CPU time
+============  ==========================================  =====================
+``sac``       :class:`stable_baselines3.SAC` (PyTorch)    115
+``sbx-sac``   :class:`sbx.SAC` (JAX, one jit-compiled     306
               update; ``pip install sbx-rl``)
-============  ==========================================  ======================
+============  ==========================================  =====================
 
-The update dominates SB3's SAC on a CPU (the environment step costs about
-0.7 ms); SBX compiles actor, critic, entropy and target updates into one XLA
-program, which makes a whole run 2.5-3× faster here
-(``benchmarks/bench_train.py`` measures both in the same run). Every reward
+The update dominates SB3's SAC on a CPU (about 4 ms for 64×64 networks and
+batch 256, against 0.6-1.7 ms for an environment step); SBX compiles actor,
+critic, entropy and target updates into one XLA program. The rates above are
+``benchmarks/bench_train.py``'s, both measured in the same run (docs/rl.md:
+1.6-2.7× with one environment, 4.5-7.2× with 8 batched ones). Every reward
 of an experiment uses the same algorithm.
 
-Threads. One process trains with one thread: torch via
-:func:`torch.set_num_threads`, XLA via ``XLA_FLAGS`` (set before JAX starts
-its CPU backend; if the process started JAX earlier, its threads stay). On a
-small shared machine a second thread per process nearly stalls training, and
-a process pool parallelises runs.
+Threads. A process that trains or loads a model computes with one thread
+(:func:`one_thread`): torch via :func:`torch.set_num_threads`, XLA via
+``XLA_FLAGS`` (set before JAX starts its CPU backend; if the process started
+JAX earlier, its threads stay). On a small shared machine a second thread
+per process nearly stalls training, and a process pool parallelises runs.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from __future__ import annotations
 import os
 from typing import Any
 
-__all__ = ["ALGORITHMS", "make_agent", "load_agent", "versions", "one_thread"]
+__all__ = ["ALGORITHMS", "check_algorithm", "make_agent", "load_agent", "versions", "one_thread"]
 
 #: Names accepted by :func:`make_agent`.
 ALGORITHMS: tuple[str, ...] = ("sac", "sbx-sac")
@@ -40,30 +41,32 @@ ALGORITHMS: tuple[str, ...] = ("sac", "sbx-sac")
 _XLA_ONE_THREAD = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
 
 
-def _check(name: str) -> None:
+def check_algorithm(name: str) -> None:
+    """Raise a ValueError naming the valid algorithms unless ``name`` is one."""
     if name not in ALGORITHMS:
         raise ValueError(
             f"algorithm={name!r} is unknown; valid algorithms: {', '.join(ALGORITHMS)}"
         )
 
 
-def one_thread(name: str) -> None:
-    """Limit this process to one compute thread for ``name``'s array library.
+def one_thread() -> None:
+    """Limit this process to one compute thread in torch and in XLA (JAX).
 
-    Call before the library does any work (torch) or starts (JAX).
+    Call before torch does any work and before JAX starts; both are set,
+    whichever implementation the process will use (SB3, which both build
+    on, runs on torch; a checkpoint's implementation is known only once its
+    run's configuration is read).
     """
-    _check(name)
-    import torch  # SB3 is built on torch for both: its buffers and utilities
+    import torch
 
     torch.set_num_threads(1)
-    if name == "sbx-sac":
-        flags = os.environ.get("XLA_FLAGS", "")
-        if "xla_cpu_multi_thread_eigen" not in flags:
-            os.environ["XLA_FLAGS"] = f"{flags} {_XLA_ONE_THREAD}".strip()
+    flags = os.environ.get("XLA_FLAGS", "")
+    if "xla_cpu_multi_thread_eigen" not in flags:
+        os.environ["XLA_FLAGS"] = f"{flags} {_XLA_ONE_THREAD}".strip()
 
 
 def _sac_class(name: str):
-    _check(name)
+    check_algorithm(name)
     if name == "sac":
         from stable_baselines3 import SAC
 

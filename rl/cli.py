@@ -117,10 +117,10 @@ def _add_evaluate(sub) -> None:
 
 
 def _run_evaluate(args) -> int:
-    import torch
-
-    torch.set_num_threads(1)
+    from rl.algorithms import one_thread
     from rl.evaluate import evaluate_run
+
+    one_thread()
 
     report = evaluate_run(
         args.run_dir,
@@ -155,7 +155,7 @@ def _run_rollout(args) -> int:
     from rl.algorithms import one_thread
     from rl.rollout import rollout_run
 
-    one_thread("sac")
+    one_thread()
     path = rollout_run(args.run_dir, args.out, checkpoint=args.checkpoint, n_frames=args.frames)
     print(f"wrote {path}")
     return 0
@@ -217,7 +217,7 @@ def _run_table(args) -> int:
     if args.rollouts:
         from rl.algorithms import one_thread
 
-        one_thread("sac")
+        one_thread()
     written = write_table(
         args.results_dir, args.out, plots=not args.no_plots, rollouts=args.rollouts
     )

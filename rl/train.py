@@ -73,7 +73,7 @@ import lyapest
 import rl.envs
 from lyapest._atomic import atomic_path
 from lyapest.dataset import TrajectoryDataset
-from rl.algorithms import ALGORITHMS, make_agent, one_thread, versions
+from rl.algorithms import check_algorithm, make_agent, one_thread, versions
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD, evaluate_policy
 from rl.online import OnlineRefit
 from rl.rewards import REWARDS, SOURCES, make_reward
@@ -229,11 +229,7 @@ class TrainConfig:
             raise ValueError(
                 f"reward={self.reward!r} is unknown; valid rewards: {', '.join(REWARDS)}"
             )
-        if self.algorithm not in ALGORITHMS:
-            raise ValueError(
-                f"algorithm={self.algorithm!r} is unknown; valid algorithms: "
-                f"{', '.join(ALGORITHMS)}"
-            )
+        check_algorithm(self.algorithm)
         if self.reward in _LYAPUNOV:
             set_(self, "source", "model" if self.source is None else self.source)
             if self.source not in SOURCES:
@@ -462,7 +458,7 @@ def train(config: TrainConfig, *, callbacks: Sequence = ()) -> TrainResult:
         of another configuration; for a missing dataset or a bad option.
     """
     # -- 0. one compute thread, before torch or JAX does any work -----------------------
-    one_thread(config.algorithm)
+    one_thread()
 
     # -- 1. a finished run is not trained again ------------------------------------------
     run = config.path

@@ -17,7 +17,7 @@ from rl.train import checkpoint_paths
 
 def main() -> None:
     """Print the maximum tip height, the last quarter's mean and the closest approach."""
-    one_thread("sbx-sac")
+    one_thread()
     for result_file in sorted(
         Path("docs/results/runs").glob("double_pendulum*/*/*/*/result.json")
     ):

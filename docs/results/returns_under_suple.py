@@ -31,7 +31,7 @@ POLICIES = {
 
 def main() -> None:
     """Print the return of each policy under each reward."""
-    one_thread("sbx-sac")
+    one_thread()
     for system, policies in POLICIES.items():
         env_system = gym.make(rl.envs.ENV_IDS[system]).unwrapped.system
         horizon = HORIZONS[system]
