@@ -8,8 +8,8 @@ checkpoint format; they differ in the array library that does the update:
 name          implementation                              pendulum, 1 env,
                                                           steps/s of CPU time
 ============  ==========================================  =====================
-``sac``       :class:`stable_baselines3.SAC` (PyTorch)    115
-``sbx-sac``   :class:`sbx.SAC` (JAX, one jit-compiled     306
+``sac``       :class:`stable_baselines3.SAC` (PyTorch)    185
+``sbx-sac``   :class:`sbx.SAC` (JAX, one jit-compiled     373
               update; ``pip install sbx-rl``)
 ============  ==========================================  =====================
 
@@ -17,7 +17,7 @@ The update dominates SB3's SAC on a CPU (about 4 ms for 64×64 networks and
 batch 256, against 0.6-1.7 ms for an environment step); SBX compiles actor,
 critic, entropy and target updates into one XLA program. The rates above are
 ``benchmarks/bench_train.py``'s, both measured in the same run (docs/rl.md:
-1.6-2.7× with one environment, 4.5-7.2× with 8 batched ones). Every reward
+1.7-2.0× with one environment, 4.4-5.1× with 8 batched ones, quiet machine). Every reward
 of an experiment uses the same algorithm.
 
 Threads. A process that trains or loads a model computes with one thread

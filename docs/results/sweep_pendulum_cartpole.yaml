@@ -24,8 +24,9 @@ train:                # the same for every run; TrainConfig's defaults except th
   # Seed 0 of the pendulum with SB3's SAC: sweep_stage1_pendulum_seed0.yaml.
   algorithm: sbx-sac
   # 8 environments stepped as one batch (rl.vec_env.BatchedVecEnv), 8 updates
-  # per step of the batch: still one update per transition, 2.7x faster than
-  # one environment here; the pendulum learns the same (sweep_pendulum_sbx_n1.yaml).
+  # per step of the batch: still one update per transition, 2.5x faster than
+  # one environment here (seed 0 of the pendulum learns the same; over 3 seeds
+  # see docs/results/README.md and sweep_pendulum_sbx_n1.yaml).
   n_envs: 8
   # SuPLE/MaxLE horizon, chosen per system so that rest is not a local
   # maximum of the landscape (docs/rl.md, "The horizon, decided on evidence"):
