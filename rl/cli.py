@@ -5,7 +5,8 @@ Usage::
     suple train --system pendulum --reward suple [--source model] --seed 0 --steps 100000
                 [--random-reset] [--run-dir DIR] [--set KEY=VALUE ...]
     suple evaluate RUN_DIR [--checkpoints final|best|all]
-    suple sweep CONFIG.yaml [--workers 2 | --dask tcp://HOST:8786] [--dry-run]
+    suple sweep CONFIG.yaml [--workers 2 | --dask tcp://HOST:8786] [--rewards LABEL ...]
+                [--seeds N ...] [--dry-run]
     suple table RESULTS_DIR [--out DIR]
 
 A bad command line prints ``suple: error: ...`` and exits with status 2; a
@@ -167,6 +168,10 @@ def _add_sweep(sub) -> None:
     p.add_argument("config", metavar="CONFIG.yaml")
     p.add_argument("--workers", type=int, help="processes (default: the file's workers, or 2)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on this Dask scheduler instead")
+    p.add_argument(
+        "--rewards", nargs="+", metavar="LABEL", help="only these of the file's rewards"
+    )
+    p.add_argument("--seeds", nargs="+", type=int, metavar="N", help="only these of its seeds")
     p.add_argument("--dry-run", action="store_true", help="list the runs and stop")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(run=_run_sweep)
@@ -183,6 +188,10 @@ def _run_sweep(args) -> int:
         if args.workers < 1:
             raise UsageError(f"--workers {args.workers} must be at least 1")
         sweep = dataclasses.replace(sweep, workers=args.workers)
+    try:
+        sweep = sweep.subset(rewards=args.rewards, seeds=args.seeds)
+    except ValueError as exc:
+        raise UsageError(f"{args.config}: {exc}") from None
     if args.dry_run:
         runs = sweep.runs()
         done = sum((c.path / RESULT_FILE).is_file() for c in runs)

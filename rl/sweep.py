@@ -240,6 +240,52 @@ class SweepConfig:
             raise ValueError(f"{path} is not valid YAML: {exc}") from None
         return cls.from_mapping(values, where=str(path))
 
+    def subset(
+        self, rewards: Sequence[str] | None = None, seeds: Sequence[int] | None = None
+    ) -> SweepConfig:
+        """The same sweep narrowed to some of its rewards and seeds.
+
+        The runs keep their folders, so a subset run now is skipped when the
+        whole sweep runs later (and the other way round).
+
+        Parameters
+        ----------
+        rewards : sequence of str, optional
+            Run labels such as ``"suple-online"`` or ``"sparse"`` (all when
+            omitted); a bare ``suple`` entry of the file offers one per source.
+        seeds : sequence of int, optional
+            Seeds from :attr:`seeds` (all when omitted).
+
+        Returns
+        -------
+        SweepConfig
+
+        Raises
+        ------
+        ValueError
+            If a reward or seed is not in the sweep.
+        """
+        values = {}
+        if rewards is not None:
+            cells = [c for label in self.rewards for c in parse_label(label, self.sources)]
+            labels = ["-".join(filter(None, cell)) for cell in cells]
+            unknown = [r for r in rewards if r not in labels]
+            if unknown:
+                raise ValueError(
+                    f"reward(s) {', '.join(unknown)} not in this sweep; its rewards: "
+                    f"{', '.join(labels)}"
+                )
+            values["rewards"] = tuple(label for label in labels if label in rewards)
+        if seeds is not None:
+            unknown = [str(s) for s in seeds if s not in self.seeds]
+            if unknown:
+                raise ValueError(
+                    f"seed(s) {', '.join(unknown)} not in this sweep; its seeds: "
+                    f"{', '.join(map(str, self.seeds))}"
+                )
+            values["seeds"] = tuple(s for s in self.seeds if s in seeds)
+        return dataclasses.replace(self, **values)
+
     def runs(self) -> list[TrainConfig]:
         """Every run's configuration, systems outermost, seeds innermost."""
         shared = dict(self.train)

@@ -220,6 +220,47 @@ def test_dry_run_lists_the_runs(tmp_path, capsys):
     assert "8 runs, 0 finished, 8 to train" in out and "cartpole/suple-online/seed1" in out
 
 
+def test_a_subset_keeps_the_run_folders_of_the_whole_sweep(tmp_path):
+    sweep = sweep_of(
+        tmp_path,
+        rewards=["suple", "sparse"],
+        sources=["model", "online"],
+        seeds=3,
+        train={**TINY, "learning_starts": 200},
+    )
+    part = sweep.subset(rewards=["sparse", "suple-online"], seeds=[2, 0])
+    assert [(r.label, r.seed) for r in part.runs()] == [
+        ("suple-online", 0),
+        ("suple-online", 2),
+        ("sparse", 0),
+        ("sparse", 2),
+    ]
+    whole = {r.path for r in sweep.runs()}
+    assert {r.path for r in part.runs()} <= whole
+    assert sweep.subset() == sweep
+    with pytest.raises(
+        ValueError,
+        match="reward\\(s\\) maxle-model not in this sweep; its "
+        "rewards: suple-model, suple-online, sparse",
+    ):
+        sweep.subset(rewards=["maxle-model"])
+    with pytest.raises(ValueError, match="seed\\(s\\) 3 not in this sweep; its seeds: 0, 1, 2"):
+        sweep.subset(seeds=[3])
+
+
+def test_the_cli_narrows_a_sweep_and_names_what_is_not_in_it(tmp_path, capsys):
+    path = tmp_path / "sweep.yaml"
+    path.write_text(
+        f"results_dir: {tmp_path}/r\nsystems: [pendulum]\nrewards: [suple-online, sparse]\n"
+        "seeds: 2\n"
+    )
+    assert main(["sweep", str(path), "--dry-run", "--rewards", "sparse", "--seeds", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "1 runs, 0 finished, 1 to train" in out and "pendulum/sparse/seed1" in out
+    assert main(["sweep", str(path), "--dry-run", "--rewards", "quadratic"]) == 2
+    assert "reward(s) quadratic not in this sweep" in capsys.readouterr().err
+
+
 # -- the table against known numbers ----------------------------------------------------------
 def row(label, errors, success, seed=0):
     errors = np.asarray(errors, dtype=float)
