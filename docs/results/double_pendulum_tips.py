@@ -1,6 +1,15 @@
-"""How high each double-pendulum model gets the tip on the first test trajectory.
+"""How high each double-pendulum model gets the tip, and what SuPLE pays for it.
 
-Needs the runs' checkpoints (not in git; they are where the sweep ran):
+For every finished run's final model, the first test trajectory (from rest,
+200 steps of 0.1 s): the tip's maximum height and its mean over the last
+quarter, the closest approach to upright, and the mean reward per step that
+the two SuPLE landscapes of the sweep (1-s horizon, model and rest-start
+dataset) give along it. Held upright, a policy would earn each landscape's
+upright value per step (printed first); if that exceeds what the SuPLE
+policies earn, the reward prefers balancing and SAC has not found it.
+
+Needs the runs' checkpoints (not in git; they are where the sweep ran) and
+builds or reads the two cached landscapes:
 
     .venv/bin/python docs/results/double_pendulum_tips.py
 """
@@ -10,14 +19,40 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import gymnasium as gym
+import numpy as np
+
+import rl.envs
+from lyapest.datasets import load_builtin
 from rl.algorithms import load_agent, one_thread
+from rl.rewards import make_reward
 from rl.rollout import rollout
 from rl.train import checkpoint_paths
 
+HORIZON = 1.0  # s, the sweep's
+
 
 def main() -> None:
-    """Print the maximum tip height, the last quarter's mean and the closest approach."""
+    """Print one line per run, after the landscapes' values at rest and upright."""
     one_thread()
+    system = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped.system
+    rewards = {
+        "model": make_reward("suple", system, horizon_seconds=HORIZON),
+        "dataset": make_reward(
+            "suple",
+            system,
+            source="dataset",
+            horizon_seconds=HORIZON,
+            dataset=load_builtin("double_pendulum-rest"),
+        ),
+    }
+    no_action = np.zeros((1, system.action_dim))
+    for name, reward in rewards.items():
+        rest, upright = (
+            float(reward(x[None], no_action)[0])
+            for x in (np.zeros(system.state_dim), system.upright)
+        )
+        print(f"SuPLE-{name}: {rest:.2f} nat/s at rest, {upright:.2f} upright")
     for result_file in sorted(
         Path("docs/results/runs").glob("double_pendulum*/*/*/*/result.json")
     ):
@@ -26,10 +61,14 @@ def main() -> None:
         final = max(checkpoint_paths(run).items())[1]
         result = rollout(load_agent(config["algorithm"], final), "double_pendulum", n_frames=2)
         tip = result.tip_height
+        paid = ", ".join(
+            f"SuPLE-{name} {float(r(result.states[1:], result.actions).mean()):.2f}"
+            for name, r in rewards.items()
+        )
         print(
             f"{run.parts[3]}, {run.parts[5]}, {run.parts[6]}: tip up to {tip.max():.2f} m "
             f"(2 m upright), last quarter's mean {tip[-50:].mean():.2f} m, closest to upright "
-            f"{result.distances.min():.2f} rad"
+            f"{result.distances.min():.2f} rad; mean reward per step {paid}"
         )
 
 
