@@ -8,7 +8,9 @@ none and are left out, and counted) and writes, into ``--out`` (default
     One row per system and reward: runs, the final models' test error as
     mean ± std over models × test trajectories (the paper's statistic, rad),
     the success rate over those trajectories, the runs whose final model
-    succeeded on every test trajectory, and the test error of the
+    succeeded on every test trajectory, the steps to the first evaluation
+    at which every test trajectory succeeded (median over the runs that got
+    there: steps-to-solve), and the test error of the
     best-by-training-reward checkpoints (:mod:`rl.train`).
 ``runs.csv``
     The raw per-run results: one row per run.
@@ -106,6 +108,11 @@ class RunRow:
         """The reward label, with ``+random-reset`` for the ablation."""
         return self.label + ("+random-reset" if self.random_reset else "")
 
+    @property
+    def first_solved(self) -> int | None:
+        """Steps at the first evaluation where every test trajectory succeeded, or None."""
+        return next((int(p["step"]) for p in self.curve if float(p["success_rate"]) >= 1.0), None)
+
 
 def load_results(results_dir: str | os.PathLike) -> tuple[list[RunRow], int]:
     """Every finished run under a folder.
@@ -184,8 +191,8 @@ def markdown_table(rows: Sequence[RunRow]) -> str:
     """
     lines = [
         "| system | reward | runs | steps | test error (rad) | success rate | runs solved "
-        "| best-by-train-reward test error (rad) |",
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| first solved at (steps) | best-by-train-reward test error (rad) |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for (system, group), runs in _groups(rows).items():
         errors = np.concatenate([r.errors for r in runs])
@@ -198,9 +205,17 @@ def markdown_table(rows: Sequence[RunRow]) -> str:
         lines.append(
             f"| {system} | {group} | {len(runs)} | {steps_text} | {_mean_std(errors)} "
             f"| {success.mean():.0%} ({success.sum()}/{success.size}) | {solved}/{len(runs)} "
-            f"| {best_text} |"
+            f"| {_first_solved_text(runs)} | {best_text} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _first_solved_text(runs: Sequence[RunRow]) -> str:
+    """Median steps to the first all-success evaluation, over the runs that had one."""
+    steps = [r.first_solved for r in runs if r.first_solved is not None]
+    if not steps:
+        return "never"
+    return f"{int(np.median(steps)):,} ({len(steps)}/{len(runs)} runs)"
 
 
 def _mean_std(values: np.ndarray) -> str:
@@ -286,6 +301,7 @@ def _run_record(row: RunRow, root: Path) -> dict[str, Any]:
         "test_error": float(row.errors.mean()),
         "test_error_std": float(row.errors.std()),
         "success_rate": float(row.success.mean()),
+        "first_solved_step": row.first_solved,
         "best_step": row.best_step,
         "best_test_error": None if row.best_errors is None else float(row.best_errors.mean()),
         "steps_per_second": row.steps_per_second,

@@ -2,7 +2,7 @@
 # six rewards with auxiliary exploration (random resets), 3 seeds, 300k steps each.
 #
 #   suple sweep docs/results/sweep_double_pendulum.yaml
-#   suple table docs/results/runs/double_pendulum --out docs/results/double_pendulum
+#   suple table docs/results/runs/double_pendulum_random_reset --out docs/results/double_pendulum_random_reset
 #
 # 18 runs of 300k steps: about 5 CPU-hours with sbx-sac and 8 batched
 # environments (6.5 CPU-minutes of training per run, measured; the 3

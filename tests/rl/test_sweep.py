@@ -262,7 +262,7 @@ def test_the_cli_narrows_a_sweep_and_names_what_is_not_in_it(tmp_path, capsys):
 
 
 # -- the table against known numbers ----------------------------------------------------------
-def row(label, errors, success, seed=0):
+def row(label, errors, success, seed=0, curve=()):
     errors = np.asarray(errors, dtype=float)
     return RunRow(
         path=Path("r"),
@@ -276,20 +276,25 @@ def row(label, errors, success, seed=0):
         best_errors=errors / 2,
         best_step=500,
         steps_per_second=100.0,
-        curve=[],
+        curve=[{"step": step, "success_rate": rate} for step, rate in curve],
     )
 
 
 def test_the_table_pools_models_and_trajectories():
     rows = [
-        row("quadratic", [1.0, 1.0], [True, True], seed=0),
-        row("quadratic", [3.0, 3.0], [False, True], seed=1),
-        row("sparse", [2.0, 2.0], [False, False]),
+        row("quadratic", [1.0, 1.0], [True, True], seed=0, curve=[(500, 0.5), (1000, 1.0)]),
+        row("quadratic", [3.0, 3.0], [False, True], seed=1, curve=[(500, 1.0), (1000, 0.5)]),
+        row("quadratic", [1.0, 1.0], [True, True], seed=2, curve=[(500, 0.8), (1000, 1.0)]),
+        row("sparse", [2.0, 2.0], [False, False], curve=[(500, 0.5), (1000, 0.0)]),
     ]
     table = markdown_table(rows)
-    assert "| pendulum | quadratic | 2 | 1,000 | 2.000 ± 1.000 | 75% (3/4) | 1/2 |" in table
-    assert "| 1.000 ± 0.500 |" in table  # the best-by-train-reward checkpoints'
-    assert "| pendulum | sparse | 1 | 1,000 | 2.000 ± 0.000 | 0% (0/2) | 0/1 |" in table
+    # 6 trajectories: errors 1, 1, 3, 3, 1, 1 (mean 5/3, std sqrt(8/9)); first
+    # all-success evaluations at 1000, 500 (solved, then lost) and 1000 steps.
+    assert (
+        "| pendulum | quadratic | 3 | 1,000 | 1.667 ± 0.943 | 83% (5/6) | 2/3 "
+        "| 1,000 (3/3 runs) | 0.833 ± 0.471 |" in table
+    )
+    assert "| pendulum | sparse | 1 | 1,000 | 2.000 ± 0.000 | 0% (0/2) | 0/1 | never |" in table
 
 
 def test_load_results_counts_unfinished_runs_and_refuses_empty_folders(tmp_path):
