@@ -46,7 +46,8 @@ from rl.train import RESULT_FILE
 
 __all__ = ["RunRow", "load_results", "markdown_table", "write_table", "LABEL_ORDER"]
 
-#: Order of the rewards in tables and legends; others follow alphabetically.
+#: Order of the rewards in tables and legends (with random resets after the
+#: rest); others follow alphabetically.
 LABEL_ORDER = (
     "suple-model",
     "suple-dataset",
@@ -141,7 +142,14 @@ def load_results(results_dir: str | os.PathLike) -> tuple[list[RunRow], int]:
     unfinished = len(started - {r.path for r in rows})
     if not rows and not unfinished:
         raise ValueError(f"{root} holds no training run (no result.json or config.json below it)")
-    rows.sort(key=lambda r: (_rank(r.system, _SYSTEM_ORDER), _rank(r.group, LABEL_ORDER), r.seed))
+    rows.sort(
+        key=lambda r: (
+            _rank(r.system, _SYSTEM_ORDER),
+            r.random_reset,  # the ablation after the main rows, in the same reward order
+            _rank(r.label, LABEL_ORDER),
+            r.seed,
+        )
+    )
     return rows, unfinished
 
 
