@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint format bench clean
+.PHONY: demo test lint format bench double-pendulum clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,21 @@ format: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_model_spectrum.py
+
+# Issue 6's experiment in one command: both double-pendulum sweeps side by side
+# (DP_WORKERS processes each, 8 + 8 on a 16-core machine: about 70 minutes, set
+# by the six online runs), then their tables. Finished runs are skipped.
+DP_WORKERS ?= 8
+SUPLE := $(VENV)/bin/suple
+double-pendulum: $(STAMP)
+	$(SUPLE) sweep docs/results/sweep_double_pendulum.yaml --workers $(DP_WORKERS) --no-progress & \
+	pid=$$!; \
+	$(SUPLE) sweep docs/results/sweep_double_pendulum_random_reset.yaml --workers $(DP_WORKERS) \
+		--no-progress; \
+	rc=$$?; wait $$pid && test $$rc -eq 0
+	$(SUPLE) table docs/results/runs/double_pendulum --out docs/results/double_pendulum --rollouts
+	$(SUPLE) table docs/results/runs/double_pendulum_random_reset \
+		--out docs/results/double_pendulum_random_reset --rollouts
 
 clean:
 	rm -rf $(VENV) demo_output
