@@ -267,8 +267,7 @@ class SweepConfig:
         """
         values = {}
         if rewards is not None:
-            cells = [c for label in self.rewards for c in parse_label(label, self.sources)]
-            labels = ["-".join(filter(None, cell)) for cell in cells]
+            labels = list(dict.fromkeys(run.label for run in self.runs()))  # file order
             unknown = [r for r in rewards if r not in labels]
             if unknown:
                 raise ValueError(
