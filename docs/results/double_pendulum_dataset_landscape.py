@@ -16,11 +16,9 @@ Reads (or builds: 41 minutes for the dataset's) the two cached landscapes.
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import gymnasium as gym
 import numpy as np
+from double_pendulum_tips import final_rollouts, sweep_rewards  # beside this script
 from scipy.stats import spearmanr
 
 import rl.envs
@@ -28,13 +26,10 @@ from lyapest.compare import Coverage
 from lyapest.datasets import load_builtin
 from lyapest.local_maps import LocalLinearMaps
 from lyapest.sample import auto_order
-from rl.algorithms import load_agent, one_thread
+from rl.algorithms import one_thread
 from rl.landscape_cache import grid_box
-from rl.rewards import DEFAULT_GRIDS, make_reward
-from rl.rollout import rollout
-from rl.train import checkpoint_paths
+from rl.rewards import DEFAULT_GRIDS
 
-HORIZON = 1.0  # s, the sweep's
 N_STATES = 20_000
 
 
@@ -53,8 +48,7 @@ def main() -> None:
     one_thread()
     system = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped.system
     dataset = load_builtin("double_pendulum-rest")
-    model = make_reward("suple", system, horizon_seconds=HORIZON)
-    data = make_reward("suple", system, source="dataset", horizon_seconds=HORIZON, dataset=dataset)
+    model, data = sweep_rewards(system).values()
     n_features = system.state_dim + system.action_dim
     k = LocalLinearMaps(order=auto_order(n_features)).fit(dataset).n_neighbors_
     coverage = Coverage(dataset, n_neighbors=k)
@@ -68,13 +62,7 @@ def main() -> None:
     print(describe("covered", s_model[covered], s_data[covered]))
     print(describe("not covered", s_model[~covered], s_data[~covered]))
 
-    for result_file in sorted(
-        Path("docs/results/runs").glob("double_pendulum*/*/suple-dataset*/*/result.json")
-    ):
-        run = result_file.parent
-        config = json.loads((run / "config.json").read_text())
-        final = max(checkpoint_paths(run).items())[1]
-        result = rollout(load_agent(config["algorithm"], final), "double_pendulum", n_frames=2)
+    for run, result in final_rollouts("suple-dataset*"):
         x, a = result.states[1:], result.actions
         inside = coverage.covered(x)
         print(

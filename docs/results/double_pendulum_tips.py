@@ -32,11 +32,9 @@ from rl.train import checkpoint_paths
 HORIZON = 1.0  # s, the sweep's
 
 
-def main() -> None:
-    """Print one line per run, after the landscapes' values at rest and upright."""
-    one_thread()
-    system = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped.system
-    rewards = {
+def sweep_rewards(system) -> dict:
+    """The sweep's two SuPLE rewards of the double pendulum: ``model`` and ``dataset``."""
+    return {
         "model": make_reward("suple", system, horizon_seconds=HORIZON),
         "dataset": make_reward(
             "suple",
@@ -46,20 +44,33 @@ def main() -> None:
             dataset=load_builtin("double_pendulum-rest"),
         ),
     }
-    no_action = np.zeros((1, system.action_dim))
-    for name, reward in rewards.items():
-        rest, upright = (
-            float(reward(x[None], no_action)[0])
-            for x in (np.zeros(system.state_dim), system.upright)
-        )
-        print(f"SuPLE-{name}: {rest:.2f} nat/s at rest, {upright:.2f} upright")
+
+
+def final_rollouts(pattern: str = "*"):
+    """Yield ``(run folder, first test trajectory)`` of each finished run's final model.
+
+    ``pattern`` selects the reward folders (e.g. ``"suple-dataset*"``).
+    """
     for result_file in sorted(
-        Path("docs/results/runs").glob("double_pendulum*/*/*/*/result.json")
+        Path("docs/results/runs").glob(f"double_pendulum*/*/{pattern}/*/result.json")
     ):
         run = result_file.parent  # finished runs only
         config = json.loads((run / "config.json").read_text())
         final = max(checkpoint_paths(run).items())[1]
-        result = rollout(load_agent(config["algorithm"], final), "double_pendulum", n_frames=2)
+        yield run, rollout(load_agent(config["algorithm"], final), "double_pendulum", n_frames=2)
+
+
+def main() -> None:
+    """Print one line per run, after the landscapes' values at rest and upright."""
+    one_thread()
+    system = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped.system
+    rewards = sweep_rewards(system)
+    rest_upright = np.stack([np.zeros(system.state_dim), system.upright])
+    no_action = np.zeros((2, system.action_dim))
+    for name, reward in rewards.items():
+        rest, upright = reward(rest_upright, no_action)
+        print(f"SuPLE-{name}: {rest:.2f} nat/s at rest, {upright:.2f} upright")
+    for run, result in final_rollouts():
         tip = result.tip_height
         paid = ", ".join(
             f"SuPLE-{name} {float(r(result.states[1:], result.actions).mean()):.2f}"
