@@ -333,7 +333,7 @@ def _plot_curves(path: Path, rows: Sequence[RunRow], system: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, (ax_err, ax_ok) = plt.subplots(
-        2, 1, figsize=(7.5, 6), sharex=True, layout="constrained", height_ratios=(2, 1)
+        2, 1, figsize=(9.5, 6), sharex=True, layout="constrained", height_ratios=(2, 1)
     )
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for k, ((_, group), runs) in enumerate(_groups(rows).items()):
@@ -347,14 +347,25 @@ def _plot_curves(path: Path, rows: Sequence[RunRow], system: str) -> None:
         ax_err.axhline(
             REFERENCE_TEST_ERROR[system], color="0.4", ls="--", lw=1, label="scripted swing-up"
         )
-    ax_err.set(ylabel="test error (rad)", ylim=(0, None), title=f"{system}: SAC from rest")
-    ax_err.legend(fontsize=8, loc="upper right")
+    ax_err.set(ylabel="test error (rad)", ylim=(0, None), title=_curves_title(rows, system))
+    # Outside the axes: the curves end where a legend inside would sit.
+    ax_err.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax_ok.set(xlabel="training steps", ylabel="success rate", ylim=(-0.03, 1.03))
     for ax in (ax_err, ax_ok):
         ax.grid(alpha=0.3)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)
+
+
+def _curves_title(rows: Sequence[RunRow], system: str) -> str:
+    """Say how the plotted runs were trained; every test starts from rest."""
+    resets = {row.random_reset for row in rows}
+    trained = {
+        frozenset({False}): "trained from rest",
+        frozenset({True}): "trained with random resets",
+    }.get(frozenset(resets), "trained from rest and with random resets")
+    return f"{system}: SAC {trained}, tested from rest"
 
 
 def _aligned(runs: Sequence[RunRow]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -9,7 +9,7 @@ pytest.importorskip("stable_baselines3")
 
 from rl.cli import main  # noqa: E402
 from rl.sweep import SweepConfig, parse_label, run_sweep  # noqa: E402
-from rl.table import RunRow, load_results, markdown_table  # noqa: E402
+from rl.table import RunRow, _curves_title, load_results, markdown_table  # noqa: E402
 from rl.train import RESULT_FILE  # noqa: E402
 
 TINY = {
@@ -262,14 +262,14 @@ def test_the_cli_narrows_a_sweep_and_names_what_is_not_in_it(tmp_path, capsys):
 
 
 # -- the table against known numbers ----------------------------------------------------------
-def row(label, errors, success, seed=0, curve=()):
+def row(label, errors, success, seed=0, curve=(), random_reset=False):
     errors = np.asarray(errors, dtype=float)
     return RunRow(
         path=Path("r"),
         system="pendulum",
         label=label,
         seed=seed,
-        random_reset=False,
+        random_reset=random_reset,
         steps=1000,
         errors=errors,
         success=np.asarray(success),
@@ -295,6 +295,13 @@ def test_the_table_pools_models_and_trajectories():
         "| 1,000 (3/3 runs) | 0.833 ± 0.471 |" in table
     )
     assert "| pendulum | sparse | 1 | 1,000 | 2.000 ± 0.000 | 0% (0/2) | 0/1 | never |" in table
+
+
+def test_the_curves_title_says_how_the_runs_were_trained():
+    rest, reset = row("sparse", [1.0], [False]), row("sparse", [1.0], [False], random_reset=True)
+    assert _curves_title([rest], "pendulum") == "pendulum: SAC trained from rest, tested from rest"
+    assert _curves_title([reset], "pendulum").endswith("with random resets, tested from rest")
+    assert "from rest and with random resets" in _curves_title([rest, reset], "pendulum")
 
 
 def test_load_results_counts_unfinished_runs_and_refuses_empty_folders(tmp_path):
