@@ -361,11 +361,11 @@ def _plot_curves(path: Path, rows: Sequence[RunRow], system: str) -> None:
 def _curves_title(rows: Sequence[RunRow], system: str) -> str:
     """Say how the plotted runs were trained; every test starts from rest."""
     resets = {row.random_reset for row in rows}
-    trained = {
-        frozenset({False}): "trained from rest",
-        frozenset({True}): "trained with random resets",
-    }.get(frozenset(resets), "trained from rest and with random resets")
-    return f"{system}: SAC {trained}, tested from rest"
+    if len(resets) > 1:
+        trained = "from rest and with random resets"
+    else:
+        trained = "with random resets" if True in resets else "from rest"
+    return f"{system}: SAC trained {trained}, tested from rest"
 
 
 def _aligned(runs: Sequence[RunRow]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
