@@ -1,18 +1,19 @@
 """Learning curves of SuPLE-model from rest at three horizons (0.5, 1, 2 s), seed 0.
 
-Reads the committed ``eval.csv`` of the three runs (``sweep_double_pendulum.yaml``
-for 1 s, ``sweep_double_pendulum_horizon_0p5s.yaml`` and ``..._2s.yaml``) and
-writes ``double_pendulum_horizon/learning_curves.png``:
+Reads the evaluations in the committed ``result.json`` of the three runs
+(``sweep_double_pendulum.yaml`` for 1 s, ``sweep_double_pendulum_horizon_0p5s.yaml``
+and ``..._2s.yaml``) and writes ``double_pendulum_horizon/learning_curves.png``:
 
     .venv/bin/python docs/results/double_pendulum_horizon_curves.py
 """
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import matplotlib
+
+from rl.table import load_results
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -30,9 +31,9 @@ def main() -> None:
     """Draw the test error against training steps, one line per horizon."""
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
     for name, root in CURVES.items():
-        rows = list(csv.DictReader(open(root / "double_pendulum/suple-model/seed0/eval.csv")))
-        steps = [int(r["step"]) for r in rows]
-        ax.plot(steps, [float(r["test_error"]) for r in rows], label=name)
+        rows, _ = load_results(root)
+        (run,) = (r for r in rows if r.label == "suple-model" and r.seed == 0)
+        ax.plot([p["step"] for p in run.curve], [p["test_error"] for p in run.curve], label=name)
     ax.axhline(3.14, color="grey", lw=0.8, ls=":", label="staying at rest (π)")
     ax.set(
         xlabel="training steps",

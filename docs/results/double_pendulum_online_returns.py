@@ -21,6 +21,8 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 
+from rl.table import load_results
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
@@ -61,9 +63,10 @@ def main() -> None:
     """Print one line per run and draw one panel per setting."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True, layout="constrained")
     for ax, (setting, root) in zip(axes, SETTINGS.items(), strict=True):
-        for run in sorted((root / "double_pendulum" / "suple-online").glob("seed*")):
-            if not (run / "result.json").is_file():
-                continue  # unfinished
+        for row in load_results(root)[0]:  # finished runs only
+            if row.label != "suple-online":
+                continue
+            run = row.path
             steps, per_step = episodes(run)
             fits = refits(run)
             # The landscape an episode was paid by: the last refit before it ended.
@@ -71,14 +74,13 @@ def main() -> None:
             paid = current >= 0
             upright = fits["reward_upright"][current[paid]]
             above = per_step[paid] > upright
-            test_error = json.loads((run / "result.json").read_text())["final"]["test_error"]
             print(
                 f"{setting}, {run.name}: {paid.sum()} paid episodes, "
                 f"{above.mean():.0%} earn more per step than upright "
                 f"(median {np.median(per_step[paid]):.2f} nat/s, largest "
                 f"{per_step[paid].max():.1f}; upright at the last refit "
                 f"{fits['reward_upright'][-1]:.2f}, rest {fits['reward_rest'][-1]:.2f}); "
-                f"final test error {test_error:.3f} rad"
+                f"final test error {row.errors.mean():.3f} rad"
             )
             line = ax.plot(steps[paid], per_step[paid], lw=0.6, alpha=0.8, label=run.name)[0]
             ax.step(
