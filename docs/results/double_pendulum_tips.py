@@ -16,7 +16,6 @@ builds or reads the two cached landscapes:
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import gymnasium as gym
@@ -25,9 +24,9 @@ import numpy as np
 import rl.envs
 from lyapest.datasets import load_builtin
 from rl.algorithms import load_agent, one_thread
+from rl.evaluate import saved_models
 from rl.rewards import make_reward
 from rl.rollout import rollout
-from rl.train import checkpoint_paths
 
 HORIZON = 1.0  # s, the sweep's
 
@@ -55,9 +54,9 @@ def final_rollouts(pattern: str = "*"):
         Path("docs/results/runs").glob(f"double_pendulum*/*/{pattern}/*/result.json")
     ):
         run = result_file.parent  # finished runs only
-        config = json.loads((run / "config.json").read_text())
-        final = max(checkpoint_paths(run).items())[1]
-        yield run, rollout(load_agent(config["algorithm"], final), "double_pendulum", n_frames=2)
+        config, chosen = saved_models(run, "final")
+        model = load_agent(config.algorithm, chosen["final"][1])
+        yield run, rollout(model, config.system, n_frames=2, env_kwargs=config.env_kwargs())
 
 
 def main() -> None:
