@@ -1,0 +1,113 @@
+"""Can the tasks be solved at all? Scripted reference controllers, scored like agents.
+
+For each robot, :func:`rl.controllers.reference_controller` (energy-pumping
+swing-up, discrete LQR catch on the exact 0.1-s step map) is run on the five
+test trajectories from rest by :func:`rl.evaluate.evaluate_policy`, exactly as
+a trained agent is. For the double pendulum, whose controller fails, the
+script also measures why: how much of a neighbourhood of upright the
+saturated LQR can hold at all (its basin), against the elbow's torque limit,
+and the smallest stabilising gain (the LQR gain as the action cost grows),
+which says how far from upright the torque limit still answers.
+
+    .venv/bin/python docs/results/reference_controllers.py > docs/results/reference_controllers.md
+
+Runs in about 10 s on one core.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+import rl.envs
+from lyapest import systems
+from rl.controllers import lqr_gain, reference_controller
+from rl.evaluate import evaluate_policy
+
+CASES = [
+    ("pendulum", {}),
+    ("cartpole", {}),
+    ("double_pendulum", {}),
+    ("double_pendulum", {"max_torque": 7.0}),  # the authors' torque limit
+]
+BASIN_TORQUES = (2.0, 7.0, 20.0)  # N·m at the elbow
+BASIN_HALF_WIDTHS = (0.05, 0.1, 0.3)  # rad on the angles; twice that in rad/s on the speeds
+BASIN_STARTS = 200
+BASIN_SECONDS = 10.0
+
+
+def controller_table() -> list[str]:
+    """Markdown rows: the reference controller of each case on the test trajectories."""
+    rows = [
+        "| system | environment options | test error (rad) | successes "
+        "| last-quarter distance (rad) |",
+        "| --- | --- | ---: | ---: | --- |",
+    ]
+    for name, options in CASES:
+        env = gym.make(rl.envs.ENV_IDS[name], **options)
+        result = evaluate_policy(reference_controller(env), name, env_kwargs=options)
+        quarter = ", ".join(f"{v:.3f}" for v in result.last_quarter)
+        rows.append(
+            f"| {name} | {options or 'defaults'} | {result.test_error:.3f} "
+            f"| {int(result.success.sum())}/{result.success.size} | {quarter} |"
+        )
+    return rows
+
+
+def basin_table() -> list[str]:
+    """Markdown rows: fraction of starts near upright the saturated LQR holds."""
+    env = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped
+    system = env.system
+    upright = np.asarray(system.upright, dtype=float)
+    gain = lqr_gain(system, upright, [10.0, 1.0, 10.0, 1.0])
+    rows = [
+        "| elbow torque limit (N·m) | "
+        + " | ".join(f"±{a:g} rad, ±{2 * a:g} rad/s" for a in BASIN_HALF_WIDTHS)
+        + " |",
+        "| ---: |" + " ---: |" * len(BASIN_HALF_WIDTHS),
+    ]
+    n_steps = round(BASIN_SECONDS / system.dt)
+    for torque in BASIN_TORQUES:
+        cells = []
+        for half in BASIN_HALF_WIDTHS:
+            rng = np.random.default_rng(0)
+            scale = np.array([half, 2 * half, half, 2 * half])
+            x = upright + rng.uniform(-1.0, 1.0, (BASIN_STARTS, 4)) * scale
+            for _ in range(n_steps):
+                offset = system.wrap(x - upright)
+                x = system.step(x, np.clip(-offset @ gain.T, -torque, torque))
+            held = np.abs(system.wrap(x - upright)).max(axis=1) < 0.05
+            cells.append(f"{held.mean():.0%}")
+        rows.append(f"| {torque:g} | " + " | ".join(cells) + " |")
+    return rows
+
+
+def least_gain() -> np.ndarray:
+    """The LQR gain as the action cost grows: the gentlest stabilising linear feedback."""
+    system = systems.get("double_pendulum", dt=rl.envs.CONTROL_DT, substeps=rl.envs.SUBSTEPS)
+    return lqr_gain(system, system.upright, [1.0, 1.0, 1.0, 1.0], r=1e6)[0]
+
+
+def main() -> None:
+    """Print the Markdown report."""
+    print("# Reference controllers (issue 16)\n")
+    print("Made by `.venv/bin/python docs/results/reference_controllers.py`.\n")
+    print("## Swing-up and catch from rest, scored like an agent (`rl.evaluate`)\n")
+    print("\n".join(controller_table()))
+    print("\n## Double pendulum: what the saturated LQR holds near upright\n")
+    print(
+        f"Fraction of {BASIN_STARTS} starts, uniform in the box about upright, within "
+        f"0.05 of upright on every coordinate after {BASIN_SECONDS:g} s (0.1-s hold):\n"
+    )
+    print("\n".join(basin_table()))
+    k = least_gain()
+    print(
+        "\nThe gentlest stabilising feedback (LQR with action cost 10⁶) is "
+        f"K = ({', '.join(f'{v:.1f}' for v in k)}) N·m per (rad, rad/s, rad, rad/s): an "
+        f"error of 0.1 rad on the shoulder alone already asks {abs(k[0]) * 0.1:.1f} N·m, so "
+        f"a 2-N·m elbow can answer shoulder errors up to about {2.0 / abs(k[0]):.3f} rad."
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,352 @@
+r"""Scripted reference controllers: energy-pumping swing-up plus an LQR catch.
+
+Before an agent is trained on a task, a scripted controller shows whether the
+task can be solved at all. Each controller here follows the
+:class:`rl.evaluate.Policy` protocol (``predict(observation)``), so
+:func:`rl.evaluate.evaluate_policy` scores it exactly as it scores an agent:
+same environments, same test starts, same success criterion.
+
+Every controller has two modes, chosen from the state alone (no memory, so a
+batch of test trajectories is one call):
+
+* **swing-up**: pump energy towards the upright state's energy ``E*``. For a
+  torque ``u`` at a joint with velocity ``q̇`` the energy changes at
+  ``dE/dt = u q̇``, so ``u = u_max sign(q̇ (E* - E))`` is the fastest pump
+  (Åström & Furuta [1]_);
+* **catch**: inside a box around upright, a discrete-time LQR designed on the
+  exact control-step map linearised at upright (:func:`lqr_gain`), the same map
+  the environment steps.
+
+Observations are decoded back into states (:func:`decode_observations`):
+angles from their ``(cos, sin)`` pair, the other coordinates as observed (the
+environments clip them at limits far above what these controllers reach).
+
+References
+----------
+.. [1] K. J. Åström and K. Furuta, "Swinging up a pendulum by energy control",
+   Automatica 36 (2000) 287-295.
+.. [2] M. W. Spong, "The swing up control problem for the Acrobot", IEEE
+   Control Systems Magazine 15 (1995) 49-55.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+import scipy.linalg
+
+from lyapest.systems.base import System
+
+__all__ = [
+    "decode_observations",
+    "lqr_gain",
+    "ReferenceController",
+    "PendulumSwingUp",
+    "CartPoleSwingUp",
+    "AcrobotSwingUp",
+    "reference_controller",
+]
+
+
+def decode_observations(system: System, observations) -> np.ndarray:
+    """States from environment observations (inverse of ``LyapestEnv.observations``).
+
+    Parameters
+    ----------
+    system : System
+    observations : array_like of shape (batch, obs_dim)
+        Per state coordinate ``(cos, sin)`` if it is periodic, else its value.
+
+    Returns
+    -------
+    ndarray of shape (batch, n)
+        Angles in ``(-pi, pi]``.
+    """
+    obs = np.atleast_2d(np.asarray(observations, dtype=float))
+    expected = system.state_dim + int(system.periodic_mask.sum())
+    if obs.shape[1] != expected:
+        raise ValueError(
+            f"observations have {obs.shape[1]} columns; {system.name} observations have {expected}"
+        )
+    states = np.empty((obs.shape[0], system.state_dim))
+    k = 0
+    for i, periodic in enumerate(system.periodic_mask):
+        if periodic:
+            states[:, i] = np.arctan2(obs[:, k + 1], obs[:, k])
+            k += 2
+        else:
+            states[:, i] = obs[:, k]
+            k += 1
+    return states
+
+
+def lqr_gain(system: System, state, q_diag, r: float = 1.0) -> np.ndarray:
+    """Infinite-horizon discrete LQR gain of the control-step map at an equilibrium.
+
+    Linearises ``s' = f(s, a)`` at ``(state, 0)`` with the system's exact
+    tangent maps and solves the discrete algebraic Riccati equation
+    (:func:`scipy.linalg.solve_discrete_are`); the feedback is ``a = -K (s - state)``.
+
+    Parameters
+    ----------
+    system : System
+        Its ``dt`` is the control step.
+    state : array_like of shape (n,)
+        An equilibrium under zero action.
+    q_diag : array_like of shape (n,)
+        Diagonal of the state cost.
+    r : float, default=1.0
+        Action cost (the same for every action coordinate).
+
+    Returns
+    -------
+    ndarray of shape (m, n)
+    """
+    x0 = np.asarray(state, dtype=float)[None]
+    _, a, b = system.step_with_tangent(x0, np.zeros((1, system.action_dim)), action_tangent=True)
+    a, b = a[0], b[0]
+    q = np.diag(np.asarray(q_diag, dtype=float))
+    rr = float(r) * np.eye(system.action_dim)
+    p = scipy.linalg.solve_discrete_are(a, b, q, rr)
+    return np.linalg.solve(rr + b.T @ p @ b, b.T @ p @ a)
+
+
+class ReferenceController(ABC):
+    """A scripted policy: swing up by energy pumping, catch with LQR.
+
+    Parameters
+    ----------
+    system : System
+        The environment's system (``env.unwrapped.system``), stepped every
+        control step ``system.dt``.
+    max_action : float
+        The environment's actuator limit (action 1 in its scaled action space).
+    """
+
+    def __init__(self, system: System, max_action: float) -> None:
+        max_action = float(max_action)
+        if not (np.isfinite(max_action) and max_action > 0):
+            raise ValueError(f"max_action={max_action!r} must be a positive number")
+        self.system = system
+        self.max_action = max_action
+        self.upright = np.asarray(system.upright, dtype=float)
+        self.energy_target = float(np.asarray(system.energy(self.upright[None])).ravel()[0])
+
+    def predict(self, observation, deterministic: bool = True):
+        """Scaled actions in [-1, 1] for a batch of observations (SB3's signature).
+
+        Returns
+        -------
+        actions : ndarray of shape (batch, m)
+        state : None
+        """
+        states = decode_observations(self.system, observation)
+        offset = self.system.wrap(states - self.upright)
+        catch = self.in_catch_region(offset)
+        u = self.swing_up(states)
+        if catch.any():
+            u[catch] = -offset[catch] @ self.gain.T
+        return np.clip(u / self.max_action, -1.0, 1.0), None
+
+    @property
+    @abstractmethod
+    def gain(self) -> np.ndarray:
+        """The LQR gain of the catch, shape (m, n)."""
+
+    @abstractmethod
+    def in_catch_region(self, offset: np.ndarray) -> np.ndarray:
+        """Boolean (batch,): where the LQR takes over; ``offset`` is the state minus upright."""
+
+    @abstractmethod
+    def swing_up(self, states: np.ndarray) -> np.ndarray:
+        """Actions in physical units, shape (batch, m), away from upright."""
+
+    def _pump(self, states: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Bang-bang energy pump ``u_max sign(q̇ (E* - E))`` through a joint of velocity ``q̇``."""
+        deficit = self.energy_target - np.asarray(self.system.energy(states)).ravel()
+        direction = np.sign(velocity * deficit)
+        direction[direction == 0] = 1.0  # at rest: any push starts the swing
+        return self.max_action * direction
+
+
+class PendulumSwingUp(ReferenceController):
+    """Pendulum: bang-bang energy pump, LQR within ``catch_angle`` of upright.
+
+    Parameters
+    ----------
+    system, max_action
+        See :class:`ReferenceController`.
+    catch_angle : float, default=0.5
+        rad; with ``catch_speed`` (rad/s, default 2) the box where LQR acts.
+    """
+
+    def __init__(
+        self, system: System, max_action: float, catch_angle: float = 0.5, catch_speed: float = 2.0
+    ):
+        super().__init__(system, max_action)
+        self.catch = np.array([catch_angle, catch_speed])
+        self._gain = lqr_gain(system, self.upright, [1.0, 1.0])
+
+    @property
+    def gain(self) -> np.ndarray:  # noqa: D102
+        return self._gain
+
+    def in_catch_region(self, offset):  # noqa: D102
+        return np.all(np.abs(offset) < self.catch, axis=1)
+
+    def swing_up(self, states):  # noqa: D102
+        return self._pump(states, states[:, 1])[:, None]
+
+
+class CartPoleSwingUp(ReferenceController):
+    """Cart-pole: pump the pole's energy through the cart's acceleration.
+
+    The pole's energy (about its pivot, zero hanging) ``E = m l² θ̇²/2 + m g l (1 - cos θ)``
+    changes at ``dE/dt = -m l a θ̇ cos θ`` for a cart acceleration ``a``. The
+    swing-up asks for ``a = -k_E (E* - E) θ̇ cos θ - k_x x - k_v ẋ``, which also
+    keeps the cart near the middle of its track, and applies the force
+    ``(M + m) a``.
+
+    Parameters
+    ----------
+    system, max_action
+        See :class:`ReferenceController`.
+    energy_gain, position_gain, velocity_gain : float
+        ``k_E`` (1/(J·s)), ``k_x`` (1/s²), ``k_v`` (1/s).
+    catch_angle, catch_speed : float
+        rad and rad/s: the box in ``(θ, θ̇)`` where LQR acts.
+    """
+
+    def __init__(
+        self,
+        system: System,
+        max_action: float,
+        energy_gain: float = 20.0,
+        position_gain: float = 0.5,
+        velocity_gain: float = 1.0,
+        catch_angle: float = 0.4,
+        catch_speed: float = 3.0,
+    ):
+        super().__init__(system, max_action)
+        self.energy_gain = float(energy_gain)
+        self.position_gain = float(position_gain)
+        self.velocity_gain = float(velocity_gain)
+        self.catch = np.array([catch_angle, catch_speed])
+        self._gain = lqr_gain(system, self.upright, [1.0, 1.0, 10.0, 1.0])
+
+    @property
+    def gain(self) -> np.ndarray:  # noqa: D102
+        return self._gain
+
+    def in_catch_region(self, offset):  # noqa: D102
+        return np.all(np.abs(offset[:, 2:]) < self.catch, axis=1)
+
+    def pole_energy(self, states: np.ndarray) -> np.ndarray:
+        """Energy of the pole about its pivot in J, zero hanging still."""
+        s = self.system
+        theta, omega = states[:, 2], states[:, 3]
+        m, length = s.pole_mass, s.length
+        return 0.5 * m * length**2 * omega**2 + m * s.gravity * length * (1.0 - np.cos(theta))
+
+    def swing_up(self, states):  # noqa: D102
+        s = self.system
+        target = 2.0 * s.pole_mass * s.gravity * s.length
+        deficit = target - self.pole_energy(states)
+        x, v, theta, omega = states.T
+        accel = (
+            -self.energy_gain * deficit * omega * np.cos(theta)
+            - self.position_gain * x
+            - self.velocity_gain * v
+        )
+        return ((s.cart_mass + s.pole_mass) * accel)[:, None]
+
+
+class AcrobotSwingUp(ReferenceController):
+    """Double pendulum driven at the elbow: Spong's swing-up with an energy term, LQR catch.
+
+    Away from upright the elbow follows ``θ2* = α arctan(θ̇1)`` through
+    collocated partial feedback linearisation [2]_ (the torque that gives the
+    elbow the acceleration ``k_p (θ2* - θ2) - k_d θ̇2`` given the shoulder's
+    free motion), plus an energy pump ``k_E (E* - E) θ̇2``; the LQR acts inside
+    a ball around upright.
+
+    Parameters
+    ----------
+    system, max_action
+        See :class:`ReferenceController`.
+    alpha, kp, kd, energy_gain : float
+        Swing-up gains.
+    catch_radius : float, default=0.3
+        Radius of the catch ball in ``(θ1, 0.3 θ̇1, θ2, 0.3 θ̇2)`` about upright.
+    """
+
+    def __init__(
+        self,
+        system: System,
+        max_action: float,
+        alpha: float = 0.5,
+        kp: float = 5.0,
+        kd: float = 4.0,
+        energy_gain: float = 0.2,
+        catch_radius: float = 0.3,
+    ):
+        super().__init__(system, max_action)
+        self.alpha, self.kp, self.kd = float(alpha), float(kp), float(kd)
+        self.energy_gain = float(energy_gain)
+        self.catch_radius = float(catch_radius)
+        self._gain = lqr_gain(system, self.upright, [10.0, 1.0, 10.0, 1.0])
+
+    @property
+    def gain(self) -> np.ndarray:  # noqa: D102
+        return self._gain
+
+    def in_catch_region(self, offset):  # noqa: D102
+        weights = np.array([1.0, 0.3, 1.0, 0.3])
+        return np.linalg.norm(offset * weights, axis=1) < self.catch_radius
+
+    def swing_up(self, states):  # noqa: D102
+        s = self.system
+        th1, w1, th2, w2 = states.T
+        m11, m12, m22 = s.mass_matrix(th2)
+        k = s.m2 * s.l1 * s.lc2
+        g1 = (s.m1 * s.lc1 + s.m2 * s.l1) * s.gravity
+        g2 = s.m2 * s.lc2 * s.gravity
+        s12 = np.sin(th1 + th2)
+        # M q'' = (phi1, phi2 + tau): the same terms as DoublePendulum.dynamics.
+        phi1 = k * np.sin(th2) * (2.0 * w1 * w2 + w2 * w2) - g1 * np.sin(th1) - g2 * s12
+        phi2 = -k * np.sin(th2) * w1 * w1 - g2 * s12
+        elbow = s.wrap(states)[:, 2]
+        accel = self.kp * (self.alpha * np.arctan(w1) - elbow) - self.kd * w2
+        tau = (m22 - m12 * m12 / m11) * accel - phi2 + m12 * phi1 / m11
+        deficit = self.energy_target - np.asarray(s.energy(states)).ravel()
+        return (tau + self.energy_gain * deficit * w2)[:, None]
+
+
+_CONTROLLERS: dict[str, type[ReferenceController]] = {
+    "pendulum": PendulumSwingUp,
+    "cartpole": CartPoleSwingUp,
+    "double_pendulum": AcrobotSwingUp,
+}
+
+
+def reference_controller(env, **options) -> ReferenceController:
+    """The reference controller of an environment's robot, built from the environment.
+
+    Parameters
+    ----------
+    env : rl.envs.base.LyapestEnv or a wrapper of one
+    **options
+        Gains of the controller class.
+
+    Returns
+    -------
+    ReferenceController
+    """
+    base = getattr(env, "unwrapped", env)
+    name = base.system.name
+    if name not in _CONTROLLERS:
+        raise ValueError(
+            f"no reference controller for system {name!r}; available: {', '.join(_CONTROLLERS)}"
+        )
+    return _CONTROLLERS[name](base.system, base.max_action, **options)

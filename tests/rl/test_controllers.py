@@ -1,0 +1,56 @@
+"""Reference controllers: the pendulum and cart-pole tasks are solvable from rest."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rl.envs
+from lyapest import systems
+from rl.controllers import decode_observations, lqr_gain, reference_controller
+from rl.evaluate import evaluate_policy
+
+
+@pytest.mark.parametrize("name", ["pendulum", "cartpole", "double_pendulum"])
+def test_decode_inverts_the_environment_observation(name):
+    env = gym.make(rl.envs.ENV_IDS[name]).unwrapped
+    rng = np.random.default_rng(0)
+    # Within every observation clip limit (the cart-pole's track is ±2.4 m).
+    states = env.system.wrap(rng.uniform(-2.0, 2.0, size=(20, env.system.state_dim)))
+    decoded = decode_observations(env.system, env.observations(states))
+    np.testing.assert_allclose(decoded, states, atol=1e-6)  # float32 observations
+
+
+def test_decode_rejects_wrong_width():
+    with pytest.raises(ValueError, match="observations have 4 columns; pendulum"):
+        decode_observations(systems.get("pendulum"), np.zeros((2, 4)))
+
+
+def test_lqr_gain_stabilises_the_linearised_step_map():
+    pend = systems.get("pendulum", dt=0.1, substeps=10)
+    upright = np.array([np.pi, 0.0])
+    gain = lqr_gain(pend, upright, [1.0, 1.0])
+    _, a, b = pend.step_with_tangent(upright[None], np.zeros((1, 1)), action_tangent=True)
+    closed = a[0] - b[0] @ gain
+    assert np.abs(np.linalg.eigvals(a[0])).max() > 1.0  # upright is unstable open loop
+    assert np.abs(np.linalg.eigvals(closed)).max() < 1.0
+
+
+@pytest.mark.parametrize(
+    ("name", "max_error"),
+    # Measured test errors: 1.068 and 0.836 rad (SAC with the quadratic reward: 1.058, 0.772).
+    [("pendulum", 1.1), ("cartpole", 0.9)],
+)
+def test_reference_controller_swings_up_and_balances(name, max_error):
+    env = gym.make(rl.envs.ENV_IDS[name])
+    result = evaluate_policy(reference_controller(env), name)
+    assert result.success.sum() >= 4
+    assert result.test_error < max_error
+
+
+def test_unknown_system_is_named():
+    class Fake:
+        system = systems.get("lorenz")
+        max_action = 1.0
+
+    with pytest.raises(ValueError, match="no reference controller for system 'lorenz'"):
+        reference_controller(Fake())
