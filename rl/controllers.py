@@ -215,18 +215,19 @@ class CartPoleSwingUp(ReferenceController):
     energy_gain, position_gain, velocity_gain : float
         ``k_E`` (1/(J·s)), ``k_x`` (1/s²), ``k_v`` (1/s).
     catch_angle, catch_speed : float
-        rad and rad/s: the box in ``(θ, θ̇)`` where LQR acts.
+        rad and rad/s: the box in ``(θ, θ̇)`` where LQR acts (by default any
+        speed within 0.5 rad of upright: the pump arrives slowly).
     """
 
     def __init__(
         self,
         system: System,
         max_action: float,
-        energy_gain: float = 20.0,
+        energy_gain: float = 150.0,
         position_gain: float = 0.5,
         velocity_gain: float = 1.0,
-        catch_angle: float = 0.4,
-        catch_speed: float = 3.0,
+        catch_angle: float = 0.5,
+        catch_speed: float = np.inf,
     ):
         super().__init__(system, max_action)
         self.energy_gain = float(energy_gain)

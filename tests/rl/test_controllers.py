@@ -37,8 +37,8 @@ def test_lqr_gain_stabilises_the_linearised_step_map():
 
 @pytest.mark.parametrize(
     ("name", "max_error"),
-    # Measured test errors: 1.068 and 0.836 rad (SAC with the quadratic reward: 1.058, 0.772).
-    [("pendulum", 1.1), ("cartpole", 0.9)],
+    # Measured test errors: 1.068 and 0.665 rad (SAC with the quadratic reward: 1.058, 0.772).
+    [("pendulum", 1.1), ("cartpole", 0.7)],
 )
 def test_reference_controller_swings_up_and_balances(name, max_error):
     env = gym.make(rl.envs.ENV_IDS[name])
