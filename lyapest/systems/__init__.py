@@ -7,7 +7,7 @@
 
 from __future__ import annotations
 
-from lyapest.systems.base import FlowSystem, MapSystem, System
+from lyapest.systems.base import FlowSystem, MapSystem, System, SystemFacts
 from lyapest.systems.cartpole import CartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
 from lyapest.systems.double_pendulum import DoublePendulum
@@ -16,6 +16,7 @@ from lyapest.systems.pendulum import Pendulum
 
 __all__ = [
     "System",
+    "SystemFacts",
     "FlowSystem",
     "MapSystem",
     "Pendulum",

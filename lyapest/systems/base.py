@@ -15,11 +15,21 @@ A system is a frozen dataclass of its parameters. It describes
 From these the base classes build the control-step map :meth:`System.step` and
 its exact tangent :meth:`System.step_with_tangent`: RK4 with ``substeps`` inner
 steps for a :class:`FlowSystem`, the map itself for a :class:`MapSystem`.
+
+Facts about a system that are not its equations (display name, units, default
+landscape ranges and horizon, report planes, the RL task's actuator limit and
+control step) live beside the equations in the class attribute ``facts``, a
+:class:`SystemFacts`; nothing else keeps tables keyed by system name. A robot
+(something with an upright state to reach and an energy to pump) overrides
+:attr:`System.upright` and :meth:`System.energy`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import ClassVar
 
 import numpy as np
@@ -27,7 +37,99 @@ import numpy as np
 from lyapest._validation import as_actions, as_states
 from lyapest.integrate import rk4_step
 
-__all__ = ["System", "FlowSystem", "MapSystem"]
+__all__ = ["SystemFacts", "System", "FlowSystem", "MapSystem"]
+
+
+def _frozen_mapping() -> Mapping:
+    return MappingProxyType({})
+
+
+@dataclass(frozen=True)
+class SystemFacts:
+    """Facts about a system that are not its equations: how to draw it, default grids, task limits.
+
+    Every field has a neutral default, so a user-defined system needs none of
+    them; the built-in systems fill what the landscapes, reports and RL tasks
+    use.
+
+    Parameters
+    ----------
+    title : str, optional
+        Display name, e.g. ``"Double pendulum"``; ``None``: the system's ``name``.
+    units : mapping of str to str
+        Unit of each state coordinate by name (``"rad"``, ``"rad/s"``, ``"m"``);
+        a coordinate not listed is dimensionless (``""``).
+    ranges : mapping of str to (float, float)
+        Default landscape range ``(lo, hi)`` of each non-periodic coordinate, in
+        its unit (periodic coordinates span one period around the reference
+        state).
+    horizon_seconds : float, optional
+        Default landscape horizon in s (``None``: no default; give one).
+    planes : tuple of (str, str), optional
+        Coordinate pairs of the comparison report's landscapes; ``None``: every
+        pair.
+    invariant_coordinates : tuple of str
+        Coordinates the spectrum provably does not depend on (a symmetry of the
+        dynamics); cached reward landscapes leave them out of the grid.
+    action_limit : float, optional
+        Actuator limit of the RL task, in the action's unit (N·m, N).
+    control_dt : float, optional
+        Control step of the RL task in s.
+    report_grid : int, default=41
+        Points per axis of the comparison report's landscapes.
+    spearman_target : float, optional
+        Target of the sample-against-model SuPLE Spearman correlation at covered
+        held-out states in the comparison report.
+    upright_tolerance : float, optional
+        How close (rad, in every angle) a random-start dataset's SuPLE maximum
+        must be to upright in the comparison report.
+
+    Raises
+    ------
+    ValueError
+        If a range is not ``lo < hi`` or a number is not finite and positive.
+    """
+
+    title: str | None = None
+    units: Mapping[str, str] = field(default_factory=_frozen_mapping)
+    ranges: Mapping[str, tuple[float, float]] = field(default_factory=_frozen_mapping)
+    horizon_seconds: float | None = None
+    planes: tuple[tuple[str, str], ...] | None = None
+    invariant_coordinates: tuple[str, ...] = ()
+    action_limit: float | None = None
+    control_dt: float | None = None
+    report_grid: int = 41
+    spearman_target: float | None = None
+    upright_tolerance: float | None = None
+
+    def __post_init__(self):
+        # Read-only copies, so that a class's facts cannot be edited through an instance.
+        ranges = {}
+        for name, bounds in dict(self.ranges).items():
+            lo, hi = (float(b) for b in bounds)
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError(f"ranges[{name!r}]={tuple(bounds)!r} must be finite with lo < hi")
+            ranges[str(name)] = (lo, hi)
+        object.__setattr__(self, "ranges", MappingProxyType(ranges))
+        units = {str(k): str(v) for k, v in dict(self.units).items()}
+        object.__setattr__(self, "units", MappingProxyType(units))
+        if self.planes is not None:
+            planes = tuple((str(a), str(b)) for a, b in self.planes)
+            object.__setattr__(self, "planes", planes)
+        object.__setattr__(
+            self, "invariant_coordinates", tuple(str(c) for c in self.invariant_coordinates)
+        )
+        for name in ("horizon_seconds", "action_limit", "control_dt"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name}={value!r} must be a finite positive number or None")
+        grid = self.report_grid
+        if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or grid < 2:
+            raise ValueError(f"report_grid={grid!r} must be a whole number >= 2")
+
+    def unit(self, coordinate: str) -> str:
+        """Unit of a state coordinate (``""``: dimensionless or not listed)."""
+        return self.units.get(coordinate, "")
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,6 +146,8 @@ class System:
     action_names: ClassVar[tuple[str, ...]] = ()
     #: Period of each state coordinate, ``None`` where it is not periodic.
     state_periods: ClassVar[tuple[float | None, ...] | None] = None
+    #: What the landscapes, reports and RL tasks need to know beyond the equations.
+    facts: ClassVar[SystemFacts] = SystemFacts()
 
     dt: float = 1.0
 
@@ -67,6 +171,54 @@ class System:
     def periodic_mask(self) -> np.ndarray:
         """Boolean array of shape (n,), true for periodic coordinates."""
         return np.array([p is not None for p in self.periods])
+
+    @property
+    def title(self) -> str:
+        """Display name: ``facts.title``, else ``name``."""
+        return self.facts.title or self.name
+
+    @property
+    def upright(self) -> np.ndarray | None:
+        """The upright equilibrium a robot is to reach, shape (n,); ``None`` if it has none."""
+        return None
+
+    @property
+    def typical_state(self) -> np.ndarray | None:
+        """A generic state on the attractor, shape (n,); ``None`` if the system names none."""
+        return None
+
+    @property
+    def reference_state(self) -> np.ndarray:
+        """The base state of a landscape: :attr:`upright`, else :attr:`typical_state`, else zeros.
+
+        Returns
+        -------
+        ndarray of shape (n,)
+        """
+        for value in (self.upright, self.typical_state):
+            if value is not None:
+                return np.array(value, dtype=float)
+        return np.zeros(self.state_dim)
+
+    @property
+    def has_energy(self) -> bool:
+        """Whether the system defines :meth:`energy` (true when a subclass overrides it)."""
+        return type(self).energy is not System.energy
+
+    def energy(self, x) -> np.ndarray:
+        """Total energy in J at states of shape (n,) or (batch, n); zero at rest.
+
+        Robots override this; the base class has no energy.
+
+        Raises
+        ------
+        NotImplementedError
+            If the system does not define an energy (see :attr:`has_energy`).
+        """
+        raise NotImplementedError(
+            f"{type(self).__name__} ({self.name!r}) defines no energy(); "
+            "check system.has_energy first, or define energy(x) on the system"
+        )
 
     def wrap(self, x: np.ndarray) -> np.ndarray:
         """Map periodic coordinates into ``[-p/2, p/2)``; other coordinates unchanged."""

@@ -8,7 +8,7 @@ from typing import ClassVar
 import numpy as np
 
 from lyapest.systems._mechanics import kinetic_energy, second_order_field
-from lyapest.systems.base import FlowSystem
+from lyapest.systems.base import FlowSystem, SystemFacts
 
 
 @dataclass(frozen=True, eq=False)
@@ -34,6 +34,22 @@ class CartPole(FlowSystem):
     state_names: ClassVar[tuple[str, ...]] = ("x", "x_dot", "theta", "theta_dot")
     action_names: ClassVar[tuple[str, ...]] = ("force",)
     state_periods: ClassVar[tuple] = (None, None, 2 * np.pi, None)
+    # Cart limits follow gymnasium's CartPole (±2.4 m); the pole's velocity range
+    # covers 2 sqrt(g/l) = 8.9 rad/s. The dynamics do not depend on the cart's
+    # position or velocity (Galilean invariance), so neither does the spectrum.
+    facts: ClassVar[SystemFacts] = SystemFacts(
+        title="Cart-pole",
+        units={"x": "m", "x_dot": "m/s", "theta": "rad", "theta_dot": "rad/s"},
+        ranges={"x": (-2.4, 2.4), "x_dot": (-5.0, 5.0), "theta_dot": (-10.0, 10.0)},
+        horizon_seconds=0.4,
+        planes=(("theta", "theta_dot"),),
+        invariant_coordinates=("x", "x_dot"),
+        action_limit=2.0,
+        control_dt=0.1,
+        report_grid=61,
+        spearman_target=0.85,
+        upright_tolerance=0.2,
+    )
 
     cart_mass: float = 1.0
     pole_mass: float = 0.1

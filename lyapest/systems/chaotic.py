@@ -12,7 +12,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from lyapest.systems.base import FlowSystem, MapSystem
+from lyapest.systems.base import FlowSystem, MapSystem, SystemFacts
 
 
 @dataclass(frozen=True, eq=False)
@@ -21,6 +21,10 @@ class Lorenz(FlowSystem):
 
     name: ClassVar[str] = "lorenz"
     state_names: ClassVar[tuple[str, ...]] = ("x", "y", "z")
+    #: Landscape ranges span the attractor.
+    facts: ClassVar[SystemFacts] = SystemFacts(
+        title="Lorenz", ranges={"x": (-20.0, 20.0), "y": (-27.0, 27.0), "z": (0.0, 50.0)}
+    )
 
     sigma: float = 10.0
     rho: float = 28.0
@@ -53,6 +57,10 @@ class Rossler(FlowSystem):
 
     name: ClassVar[str] = "rossler"
     state_names: ClassVar[tuple[str, ...]] = ("x", "y", "z")
+    #: Landscape ranges span the attractor.
+    facts: ClassVar[SystemFacts] = SystemFacts(
+        title="Rossler", ranges={"x": (-11.0, 13.0), "y": (-12.0, 9.0), "z": (0.0, 23.0)}
+    )
 
     a: float = 0.2
     b: float = 0.2
@@ -85,6 +93,10 @@ class Henon(MapSystem):
 
     name: ClassVar[str] = "henon"
     state_names: ClassVar[tuple[str, ...]] = ("x", "y")
+    #: Landscape ranges span the attractor.
+    facts: ClassVar[SystemFacts] = SystemFacts(
+        title="Henon", ranges={"x": (-1.3, 1.3), "y": (-0.4, 0.4)}
+    )
 
     a: float = 1.4
     b: float = 0.3
@@ -114,6 +126,8 @@ class Logistic(MapSystem):
 
     name: ClassVar[str] = "logistic"
     state_names: ClassVar[tuple[str, ...]] = ("x",)
+    #: Landscape ranges span the attractor.
+    facts: ClassVar[SystemFacts] = SystemFacts(title="Logistic", ranges={"x": (0.0, 1.0)})
 
     r: float = 4.0
     dt: float = 1.0

@@ -8,7 +8,7 @@ from typing import ClassVar
 import numpy as np
 
 from lyapest.systems._mechanics import kinetic_energy, second_order_field
-from lyapest.systems.base import FlowSystem
+from lyapest.systems.base import FlowSystem, SystemFacts
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,6 +36,28 @@ class DoublePendulum(FlowSystem):
     state_names: ClassVar[tuple[str, ...]] = ("theta1", "theta1_dot", "theta2", "theta2_dot")
     action_names: ClassVar[tuple[str, ...]] = ("elbow_torque",)
     state_periods: ClassVar[tuple] = (2 * np.pi, None, 2 * np.pi, None)
+    # The velocity ranges carry the upright state's 39 J (about 4 rad/s on the
+    # shoulder or 8 rad/s on the elbow alone) with a margin; its instability is
+    # slower to show than the pendulum's, hence a 2 s horizon; the report shows
+    # every pair of coordinates (the paper's Figure 3), on a coarser grid, and
+    # allows 0.4 rad for the flat SuPLE ridge along the elbow angle at upright.
+    facts: ClassVar[SystemFacts] = SystemFacts(
+        title="Double pendulum",
+        units={
+            "theta1": "rad",
+            "theta1_dot": "rad/s",
+            "theta2": "rad",
+            "theta2_dot": "rad/s",
+        },
+        ranges={"theta1_dot": (-6.0, 6.0), "theta2_dot": (-10.0, 10.0)},
+        horizon_seconds=2.0,
+        planes=None,
+        action_limit=2.0,
+        control_dt=0.1,
+        report_grid=41,
+        spearman_target=0.9,
+        upright_tolerance=0.4,
+    )
 
     m1: float = 1.0
     m2: float = 1.0

@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 import scipy.linalg
 
-from lyapest.systems.base import FlowSystem, MapSystem
+from lyapest.systems.base import FlowSystem, MapSystem, SystemFacts
 
 
 def _check_matrices(a, b):
@@ -70,6 +70,7 @@ class LinearMap(_Linear, MapSystem):
     """``x_{t+1} = A x_t + B u_t``; Lyapunov exponents ``log |eig(A)|`` per step."""
 
     name: ClassVar[str] = "linear_map"
+    facts: ClassVar[SystemFacts] = SystemFacts(title="Linear map")
     A: np.ndarray = field(default_factory=lambda: np.eye(2))
     B: np.ndarray | None = None
     dt: float = 1.0
@@ -85,6 +86,7 @@ class LinearFlow(_Linear, FlowSystem):
     """
 
     name: ClassVar[str] = "linear_flow"
+    facts: ClassVar[SystemFacts] = SystemFacts(title="Linear flow")
     A: np.ndarray = field(default_factory=lambda: -np.eye(2))
     B: np.ndarray | None = None
     dt: float = 0.1

@@ -7,7 +7,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from lyapest.systems.base import FlowSystem
+from lyapest.systems.base import FlowSystem, SystemFacts
 
 
 @dataclass(frozen=True, eq=False)
@@ -33,6 +33,21 @@ class Pendulum(FlowSystem):
     state_names: ClassVar[tuple[str, ...]] = ("theta", "theta_dot")
     action_names: ClassVar[tuple[str, ...]] = ("torque",)
     state_periods: ClassVar[tuple] = (2 * np.pi, None)
+    # The velocity range covers the separatrix's 2 sqrt(g/l) = 6.3 rad/s at the
+    # bottom with a margin (gymnasium uses ±8); 0.4 s is the paper's horizon;
+    # 1.25 N·m is too weak to lift the pendulum directly (a swing-up must pump).
+    facts: ClassVar[SystemFacts] = SystemFacts(
+        title="Pendulum",
+        units={"theta": "rad", "theta_dot": "rad/s"},
+        ranges={"theta_dot": (-8.0, 8.0)},
+        horizon_seconds=0.4,
+        planes=(("theta", "theta_dot"),),
+        action_limit=1.25,
+        control_dt=0.1,
+        report_grid=61,
+        spearman_target=0.95,
+        upright_tolerance=0.2,
+    )
 
     mass: float = 1.0
     length: float = 1.0
