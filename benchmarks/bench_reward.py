@@ -25,9 +25,8 @@ import time
 
 import numpy as np
 
-from lyapest import systems
-from rl.envs import CONTROL_DT, ENV_IDS, SUBSTEPS
-from rl.rewards import DEFAULT_GRIDS, make_reward
+from rl import tasks
+from rl.rewards import make_reward
 
 
 def best_time(fn, repeat: int, number: int) -> float:
@@ -74,7 +73,7 @@ def parse_grids(items: list[str]) -> dict[str, list[int]]:
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--systems", nargs="+", default=list(ENV_IDS))
+    parser.add_argument("--systems", nargs="+", default=tasks.available())
     parser.add_argument("--grids", nargs="*", default=[], help="extra grids, NAME=N1,N2")
     parser.add_argument("--cache-dir", default=None, help="landscape cache (default ~/.cache)")
     parser.add_argument("--error-states", type=int, default=2000)
@@ -90,12 +89,16 @@ def main(argv=None):
 
         executor = ProcessPoolExecutor(args.workers)
 
-    print(f"control step {CONTROL_DT} s ({SUBSTEPS} RK4 substeps), SuPLE from the model")
+    first = tasks.get(args.systems[0])
+    print(
+        f"control step {first.control_dt} s ({first.substeps} RK4 substeps), SuPLE from the model"
+    )
     print("\n1. interpolation error of the cached landscape (linear), nat/s")
     rewards = {}
     for name in args.systems:
-        system = systems.get(name, dt=CONTROL_DT, substeps=SUBSTEPS)
-        for points in [DEFAULT_GRIDS[name], *extra.get(name, [])]:
+        task = tasks.get(name)
+        system = task.make_system()
+        for points in [task.reward_grid, *extra.get(name, [])]:
             t0 = time.perf_counter()
             reward = make_reward(
                 "suple",
@@ -111,7 +114,7 @@ def main(argv=None):
                 f"  {name:16s} grid {points:3d}/axis  horizon {reward.horizon_seconds:g} s  "
                 f"(built or loaded in {built:.1f} s)\n    {check}"
             )
-            if points == DEFAULT_GRIDS[name]:
+            if points == task.reward_grid:
                 rewards[name] = reward
     if executor is not None:
         executor.shutdown()
@@ -135,7 +138,7 @@ def main(argv=None):
             for label, sec in rows.items():
                 print(f"  {name:16s} {label:34s} {sec * 1e6:9.1f} us")
         return
-    sac = {name: sac_update_seconds(ENV_IDS[name]) for name in costs}
+    sac = {name: sac_update_seconds(tasks.get(name).env_id) for name in costs}
     for name, rows in costs.items():
         print(f"  {name}: one SAC update (64x64, batch 256, 1 thread) {sac[name] * 1e3:.2f} ms")
         for label, sec in rows.items():

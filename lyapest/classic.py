@@ -30,7 +30,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from lyapest._validation import nonnegative_int, positive_float, positive_int
 from lyapest.embedding import (
     _check_embedding_fits,
     as_series,
@@ -39,6 +38,7 @@ from lyapest.embedding import (
     mean_period,
     nearest_neighbors,
 )
+from lyapest.validation import nonnegative_int, positive_float, positive_int
 
 __all__ = ["rosenstein", "wolf", "max_lyapunov", "RosensteinResult", "WolfResult"]
 

@@ -19,7 +19,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from lyapest._validation import as_states, nonnegative_int, positive_float, positive_int
+from lyapest.conventions import wrap_periodic
+from lyapest.validation import as_states, nonnegative_int, positive_float, positive_int
 
 __all__ = ["TrajectoryDataset", "Transitions", "record"]
 
@@ -394,12 +395,9 @@ class TrajectoryDataset:
         Returns
         -------
         ndarray of shape (..., n)
+            :func:`lyapest.conventions.wrap_periodic` with :attr:`periods`.
         """
-        x = np.array(x, dtype=float, copy=True)
-        for i, p in enumerate(self.periods):
-            if p is not None:
-                x[..., i] = (x[..., i] + 0.5 * p) % p - 0.5 * p
-        return x
+        return wrap_periodic(x, self.periods)
 
     def transitions(self, n_steps: int = 1) -> Transitions:
         """All within-episode transitions ``(s_t, a_t, s_{t+n_steps})``.

@@ -11,14 +11,15 @@ an RL agent before it has learnt anything) could make them:
     arbitrary state.
 ``<system>-random``
     The contrast: the same actions, but episodes start uniformly over the
-    state box of :data:`lyapest.landscape.DEFAULT_RANGES` with the angles
-    anywhere (the environments' ``random_reset=True``).
+    state box of the system's default landscape ranges (``facts.ranges``)
+    with the angles anywhere (the environments' ``random_reset=True``).
 
-Every recording uses the control step of the RL environments in ``rl/envs``
-(0.1 s, action held over the step, 10 RK4 substeps), episodes of 200 steps
-(20 s, their episode length) and actions within their actuator limits
-(:data:`ACTION_LIMITS`). The numbers are repeated here rather than imported,
-so that the library never imports ``rl`` (and through it torch).
+Every recording uses the RL task's control step and actuator limit, which
+live with each system (``facts.control_dt``, 0.1 s with the action held over
+the step, and ``facts.action_limit``), 10 RK4 substeps (:data:`SUBSTEPS`) and
+episodes of 200 steps (20 s, :data:`EPISODE_STEPS`). The RL tasks
+(``rl.tasks``) read these same numbers, so that the library never imports
+``rl`` (and through it torch) and the two cannot drift apart.
 
 :func:`load_builtin` reads one of them and checks it against the checksums in
 :data:`BUILTIN`; :func:`record_exploration` is the recorder; the script
@@ -47,15 +48,12 @@ from pathlib import Path
 import numpy as np
 
 from lyapest import systems as _systems
-from lyapest._atomic import atomic_path
-from lyapest._validation import as_states, positive_float, positive_int
+from lyapest.atomic import atomic_path
 from lyapest.dataset import FORMAT_VERSION, TrajectoryDataset
-from lyapest.landscape import DEFAULT_RANGES
 from lyapest.systems.base import System
+from lyapest.validation import as_states, positive_float, positive_int
 
 __all__ = [
-    "ACTION_LIMITS",
-    "CONTROL_DT",
     "SUBSTEPS",
     "EPISODE_STEPS",
     "REST_NOISE",
@@ -74,18 +72,12 @@ __all__ = [
     "from_minari",
 ]
 
-#: Actuator limits of the RL environments (``rl/envs``), in N·m, N and N·m:
-#: the pendulum's torque of the paper (too weak to lift it directly), the
-#: cart-pole's force and the double pendulum's elbow torque, both chosen in
-#: ``rl/envs`` so that a swing-up needs pumping.
-ACTION_LIMITS: dict[str, float] = {"pendulum": 1.25, "cartpole": 2.0, "double_pendulum": 2.0}
-#: Control step of the RL environments in s (``rl.envs.base.CONTROL_DT``).
-CONTROL_DT = 0.1
-#: RK4 substeps per control step (``rl.envs.base.SUBSTEPS``).
+#: RK4 substeps per control step of the recordings and of the RL tasks
+#: (``rl.tasks.Task.substeps``).
 SUBSTEPS = 10
-#: Steps per episode, 20 s (``rl.envs.base.EPISODE_STEPS``).
+#: Steps per episode, 20 s (``rl.tasks.Task.episode_steps``).
 EPISODE_STEPS = 200
-#: Half-width of the uniform noise around rest at reset (``LyapestEnv.rest_noise``).
+#: Half-width of the uniform noise around rest at reset (``rl.tasks.Task.rest_noise``).
 REST_NOISE = 0.05
 #: Gains ``(k_x, k_v)`` in N/m and N·s/m of the cart-centring term of the
 #: cart-pole recordings. The dynamics ignore the cart's position, so without
@@ -129,13 +121,23 @@ class Recipe:
     feedback: tuple[tuple[float, ...], ...] | None = None
 
     @property
+    def facts(self) -> _systems.SystemFacts:
+        """The system's facts: its RL task's actuator limit and control step."""
+        return _systems.get(self.system).facts
+
+    @property
     def max_action(self) -> float:
-        """Actuator limit of the system (:data:`ACTION_LIMITS`)."""
-        return ACTION_LIMITS[self.system]
+        """Actuator limit of the system's RL task (``facts.action_limit``)."""
+        return self.facts.action_limit
+
+    @property
+    def dt(self) -> float:
+        """Control step of the system's RL task in s (``facts.control_dt``)."""
+        return self.facts.control_dt
 
     def make_system(self) -> System:
         """The system at the RL control step (0.1 s, 10 RK4 substeps)."""
-        return _systems.get(self.system, dt=CONTROL_DT, substeps=SUBSTEPS)
+        return _systems.get(self.system, dt=self.dt, substeps=SUBSTEPS)
 
     def starts(self, rng: np.random.Generator) -> np.ndarray:
         """Start states of the episodes, shape (n_episodes, n)."""
@@ -146,7 +148,7 @@ class Recipe:
         if self.start != "random":
             raise ValueError(f"start={self.start!r} must be one of {_STARTS}")
         box = [
-            (-np.pi, np.pi) if p is not None else DEFAULT_RANGES[system.name][name]
+            (-np.pi, np.pi) if p is not None else system.facts.ranges[name]
             for name, p in zip(system.state_names, system.periods, strict=True)
         ]
         lo, hi = np.array(box, dtype=float).T
@@ -174,7 +176,7 @@ class Recipe:
         )
         fb = "" if self.feedback is None else f", cart centring K={list(self.feedback[0])}"
         return (
-            f"{self.n_episodes} episodes × {self.n_steps} steps of {CONTROL_DT} s {start}; "
+            f"{self.n_episodes} episodes × {self.n_steps} steps of {self.dt} s {start}; "
             f"OU actions (std = limit, τ = {self.correlation_time:g} s) clipped to "
             f"±{self.max_action:g}{fb}; seed {self.seed}"
         )

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from lyapest._validation import nonnegative_int, positive_float, positive_int
+from lyapest.validation import nonnegative_int, positive_float, positive_int
 
 __all__ = [
     "delay_embed",

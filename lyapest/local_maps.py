@@ -37,8 +37,9 @@ from scipy.spatial import cKDTree
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from lyapest._validation import as_actions, as_states
+from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
+from lyapest.validation import as_actions, as_states
 
 __all__ = ["LocalLinearMaps", "LocalFit", "KERNELS", "default_n_neighbors"]
 
@@ -407,13 +408,7 @@ class LocalLinearMaps(BaseEstimator):
         return diff
 
     def _wrap_state(self, x):
-        p = self.periods_
-        periodic = p > 0
-        if not periodic.any():
-            return x
-        x = np.array(x, dtype=float, copy=True)
-        x[..., periodic] = (x[..., periodic] + 0.5 * p[periodic]) % p[periodic] - 0.5 * p[periodic]
-        return x
+        return wrap_periodic(x, self.periods_) if np.any(self.periods_ > 0) else x
 
     def _check_queries(self, states, actions):
         check_is_fitted(self, "tree_")

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lyapest._validation import as_actions, as_states, nonnegative_int, positive_int
 from lyapest.spectrum import LogStretch, accumulate_log_stretch, to_rate
 from lyapest.systems.base import System
+from lyapest.validation import as_actions, as_states, nonnegative_int, positive_int
 
 __all__ = ["model_spectrum", "global_spectrum", "GlobalSpectrum", "tangent_steps"]
 

@@ -29,11 +29,11 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from lyapest._validation import as_actions, as_states, positive_int
 from lyapest.dataset import TrajectoryDataset
 from lyapest.local_maps import _CONSTRAINTS as _MAP_CONSTRAINTS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients, validate_params
 from lyapest.spectrum import accumulate_log_stretch, to_rate
+from lyapest.validation import as_actions, as_states, positive_int
 
 __all__ = ["SampleLyapunov", "AlongSpectra", "SampleGlobalSpectrum", "auto_order"]
 

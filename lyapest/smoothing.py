@@ -61,7 +61,7 @@ from scipy.linalg import block_diag, solve_discrete_are
 from scipy.optimize import minimize_scalar
 from scipy.signal import lfilter, ss2tf
 
-from lyapest._validation import positive_int
+from lyapest.validation import positive_int
 
 __all__ = ["smooth", "estimate_smoothing", "SmoothingParameters", "estimate_noise_std"]
 

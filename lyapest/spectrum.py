@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lyapest._validation import positive_int
+from lyapest.validation import positive_int
 
 __all__ = [
     "gram_schmidt",

@@ -23,7 +23,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from lyapest._cli_support import OneLineParser, UsageError, run_command
+from lyapest.cli_support import OneLineParser, UsageError, run_command
 
 __all__ = ["main", "build_parser"]
 

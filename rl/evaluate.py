@@ -31,8 +31,8 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-import rl.envs
-from lyapest._atomic import atomic_path
+from lyapest.atomic import atomic_path
+from rl import tasks
 from rl.envs.base import step_together
 from rl.rewards import upright_error
 
@@ -157,14 +157,13 @@ def evaluate_policy(
     >>> round(result.test_error, 1), result.success_rate   # hangs at rest
     (3.1, 0.0)
     """
-    if system not in rl.envs.ENV_IDS:
-        raise ValueError(f"unknown system {system!r}; valid systems: {', '.join(rl.envs.ENV_IDS)}")
+    task = tasks.get(system)  # an unknown system fails here, naming the valid ones
     if int(n_trajectories) < 1:
         raise ValueError(f"n_trajectories={n_trajectories!r} must be at least 1")
     n_trajectories = int(n_trajectories)
     kwargs = {**dict(env_kwargs or {}), "random_reset": False}
-    envs = [gym.make(rl.envs.ENV_IDS[system], **kwargs).unwrapped for _ in range(n_trajectories)]
-    n_steps = rl.envs.EPISODE_STEPS
+    envs = [gym.make(task.env_id, **kwargs).unwrapped for _ in range(n_trajectories)]
+    n_steps = task.episode_steps
     for i, env in enumerate(envs):
         env.reset(seed=seed + i)
     sys_obj = envs[0].system
@@ -301,12 +300,13 @@ def _plot_distances(path: Path, curves: Mapping[str, np.ndarray], config) -> Non
 
     fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    dt = tasks.get(config.system).control_dt
     for k, (name, dist) in enumerate(curves.items()):
-        t = (np.arange(dist.shape[1]) + 1) * rl.envs.CONTROL_DT
+        t = (np.arange(dist.shape[1]) + 1) * dt
         for i, row in enumerate(dist):
             ax.plot(t, row, color=colours[k % len(colours)], lw=1, label=name if i == 0 else None)
     ax.axhline(SUCCESS_THRESHOLD, color="k", ls=":", lw=1, label="success threshold")
-    quarter = dist.shape[1] * rl.envs.CONTROL_DT * 0.75
+    quarter = dist.shape[1] * dt * 0.75
     ax.axvspan(quarter, t[-1], color="0.9", zorder=0, label="last quarter")
     ax.set(
         xlabel="time (s)",

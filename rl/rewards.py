@@ -71,13 +71,14 @@ from typing import ClassVar
 
 import numpy as np
 
-from lyapest._validation import as_actions, as_states
+from lyapest.conventions import seconds_to_steps
 from lyapest.dataset import TrajectoryDataset
-from lyapest.landscape import DEFAULT_HORIZON_SECONDS
 from lyapest.model import model_spectrum
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import max_le, suple
 from lyapest.systems.base import System
+from lyapest.validation import as_actions, as_states
+from rl import tasks
 from rl.landscape_cache import (
     PeriodicGridInterpolator,
     cached_dataset_landscape,
@@ -89,7 +90,6 @@ from rl.landscape_cache import (
 __all__ = [
     "REWARDS",
     "SOURCES",
-    "DEFAULT_GRIDS",
     "Reward",
     "QuadraticReward",
     "SparseReward",
@@ -105,21 +105,6 @@ REWARDS: tuple[str, ...] = ("quadratic", "sparse", "suple", "maxle")
 
 #: Sources of the Lyapunov rewards.
 SOURCES: tuple[str, ...] = ("model", "dataset", "online")
-
-#: Default landscape grids (points per varied coordinate). The pendulum's and
-#: the cart-pole's landscapes are 2-D (the cart-pole's depends on the pole
-#: only, :data:`rl.landscape_cache.INVARIANT_COORDINATES`), so a fine grid
-#: costs seconds; the double pendulum needs a full 4-D grid, 31⁴ ≈ 0.9
-#: million states (about 5 minutes on one core, once). ``docs/rl.md`` lists
-#: the interpolation errors they give (``benchmarks/bench_reward.py``).
-DEFAULT_GRIDS: dict[str, int] = {"pendulum": 201, "cartpole": 201, "double_pendulum": 31}
-
-#: Grids of the online landscapes, rebuilt at every refit, so coarser: a 101²
-#: landscape from 10^4-10^5 transitions takes 3-11 s on one core (201²: 13-23
-#: s), and its interpolation error is still 0.003 nat/s on average for the
-#: pendulum (tests/rl/test_rewards.py). The double pendulum's 4-D grid
-#: would cost minutes per refit at 31⁴; 15⁴ is a compromise.
-ONLINE_GRIDS: dict[str, int] = {"pendulum": 101, "cartpole": 101, "double_pendulum": 15}
 
 
 def upright_error(system: System, states) -> np.ndarray:
@@ -139,7 +124,7 @@ def upright_error(system: System, states) -> np.ndarray:
     ndarray of shape () or (batch,)
         In ``[0, pi * sqrt(n_angles)]``.
     """
-    upright = getattr(system, "upright", None)
+    upright = system.upright
     if upright is None:
         raise ValueError(f"{system.name} has no upright state to measure a distance to")
     x, single = as_states(states, system.state_dim)
@@ -360,10 +345,11 @@ class LandscapeReward(Reward):
         horizon_seconds : float, optional
             Horizon of the truncated spectra in s, a whole number of control
             steps; default 0.4 s (pendulum, cart-pole) or 2 s (double
-            pendulum), :data:`lyapest.landscape.DEFAULT_HORIZON_SECONDS`.
+            pendulum), the system's ``facts.horizon_seconds``.
         grid : str, int or mapping, optional
             The grid (:func:`lyapest.landscape.resolve_grid`); default
-            :data:`DEFAULT_GRIDS` points per varied coordinate.
+            the task's ``reward_grid`` points per varied coordinate
+            (:mod:`rl.tasks`; 41 for a system without a task).
         method : str, default="linear"
             Interpolation method (:class:`PeriodicGridInterpolator`).
         cache_dir : str or PathLike, optional
@@ -379,7 +365,7 @@ class LandscapeReward(Reward):
         """
         _check_kind(kind)
         horizon = _horizon_steps(system, horizon_seconds)
-        grid = DEFAULT_GRIDS.get(system.name, 41) if grid is None else grid
+        grid = tasks.grids(system)[0] if grid is None else grid
         land = cached_model_landscape(
             system, horizon, grid, cache_dir=cache_dir, executor=executor, progress=progress
         )
@@ -429,7 +415,7 @@ class LandscapeReward(Reward):
         if not isinstance(dataset, TrajectoryDataset):
             dataset = TrajectoryDataset.load(dataset)
         horizon = _horizon_steps(system, horizon_seconds)
-        grid = DEFAULT_GRIDS.get(system.name, 41) if grid is None else grid
+        grid = tasks.grids(system)[0] if grid is None else grid
         land = cached_dataset_landscape(
             system,
             dataset,
@@ -533,7 +519,8 @@ class OnlineLandscapeReward(Reward):
     horizon_seconds : float, optional
         As for :meth:`LandscapeReward.from_model`.
     grid : str, int or mapping, optional
-        Default :data:`ONLINE_GRIDS` points per varied coordinate.
+        Default the task's ``online_grid`` points per varied coordinate
+        (:mod:`rl.tasks`; 21 for a system without a task).
     estimator_params : mapping, optional
         Parameters of :class:`lyapest.SampleLyapunov`.
     method : str, default="linear"
@@ -578,7 +565,7 @@ class OnlineLandscapeReward(Reward):
         super().__init__(system)
         self.kind = _check_kind(kind)
         self.horizon = _horizon_steps(system, horizon_seconds)
-        self.grid = ONLINE_GRIDS.get(system.name, 21) if grid is None else grid
+        self.grid = tasks.grids(system)[1] if grid is None else grid
         grid_box(system, self.grid)  # a bad grid fails here, not at the first refit
         self.estimator_params = dict(estimator_params or {})
         self.method = method
@@ -670,19 +657,12 @@ def _check_kind(kind: str) -> str:
 
 
 def _horizon_steps(system: System, horizon_seconds: float | None) -> int:
-    """The horizon in whole control steps, from seconds."""
+    """The horizon in whole control steps, from seconds (default the system's facts)."""
     if horizon_seconds is None:
-        if system.name not in DEFAULT_HORIZON_SECONDS:
+        horizon_seconds = system.facts.horizon_seconds
+        if horizon_seconds is None:
             raise ValueError(f"no default horizon for {system.name!r}: give horizon_seconds")
-        horizon_seconds = DEFAULT_HORIZON_SECONDS[system.name]
-    seconds = float(horizon_seconds)
-    steps = round(seconds / system.dt) if math.isfinite(seconds) else 0
-    if steps < 1 or not math.isclose(steps * system.dt, seconds, rel_tol=1e-9):
-        raise ValueError(
-            f"horizon_seconds={horizon_seconds!r} must be a positive whole number of control "
-            f"steps of dt={system.dt:g} s"
-        )
-    return steps
+    return seconds_to_steps(horizon_seconds, system.dt, exact=True, name="horizon_seconds")
 
 
 def make_reward(name: str, system: System, *, source: str | None = None, **options) -> Reward:

@@ -18,8 +18,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-import rl.envs
-from lyapest._atomic import atomic_path
+from lyapest.atomic import atomic_path
+from rl import tasks
 from rl.evaluate import SUCCESS_THRESHOLD, TEST_SEED, Policy, saved_models
 from rl.rewards import upright_error
 
@@ -83,12 +83,11 @@ def rollout(
     -------
     Rollout
     """
-    if system not in rl.envs.ENV_IDS:
-        raise ValueError(f"unknown system {system!r}; valid systems: {', '.join(rl.envs.ENV_IDS)}")
+    task = tasks.get(system)  # an unknown system fails here, naming the valid ones
     if int(n_frames) < 2:
         raise ValueError(f"n_frames={n_frames!r} must be at least 2")
     kwargs = {**dict(env_kwargs or {}), "random_reset": False, "render_mode": "rgb_array"}
-    env = gym.make(rl.envs.ENV_IDS[system], **kwargs)
+    env = gym.make(task.env_id, **kwargs)
     n_steps = env.spec.max_episode_steps
     frame_steps = np.unique(np.linspace(0, n_steps, int(n_frames)).round().astype(int))
     obs, info = env.reset(seed=seed)
@@ -114,7 +113,7 @@ def rollout(
         frame_steps=frame_steps,
         distances=upright_error(sys_obj, states),
         tip_height=None if height is None else height(states),
-        dt=rl.envs.CONTROL_DT,
+        dt=task.control_dt,
     )
 
 

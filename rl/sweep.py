@@ -55,7 +55,7 @@ from typing import Any
 
 from tqdm.auto import tqdm
 
-from rl.envs import ENV_IDS
+from rl import tasks
 from rl.rewards import REWARDS, SOURCES
 from rl.train import RESULT_FILE, TrainConfig
 
@@ -159,9 +159,9 @@ class SweepConfig:
             set_(self, key, _str_list(getattr(self, key), key))
         set_(self, "seeds", _seed_list(self.seeds))
         for system in self.systems:
-            if system not in ENV_IDS:
+            if system not in tasks.TASKS:
                 raise ValueError(
-                    f"systems: unknown system {system!r}; valid systems: {', '.join(ENV_IDS)}"
+                    f"systems: unknown system {system!r}; valid systems: {', '.join(tasks.TASKS)}"
                 )
         if not _whole(self.workers, 1):
             raise ValueError(f"workers: {self.workers!r} must be a whole number >= 1")

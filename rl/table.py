@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from lyapest._atomic import atomic_path
+from lyapest.atomic import atomic_path
 from rl.train import RESULT_FILE
 
 __all__ = ["RunRow", "load_results", "markdown_table", "write_table", "LABEL_ORDER"]

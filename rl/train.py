@@ -21,7 +21,7 @@ writes one run folder:
 ``result.json``        written last; its presence marks a finished run
 =====================  ==================================================
 
-Every file is written atomically (:func:`lyapest._atomic.atomic_path`) except
+Every file is written atomically (:func:`lyapest.atomic.atomic_path`) except
 ``monitor.csv``, a log appended line by line. A killed run leaves complete
 files or none, and no ``result.json``.
 
@@ -70,9 +70,9 @@ from stable_baselines3.common.vec_env import VecMonitor
 from tqdm.auto import tqdm
 
 import lyapest
-import rl.envs
-from lyapest._atomic import atomic_path
+from lyapest.atomic import atomic_path
 from lyapest.dataset import TrajectoryDataset
+from rl import tasks
 from rl.algorithms import check_algorithm, make_agent, one_thread, versions
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD, evaluate_policy
 from rl.online import OnlineRefit
@@ -140,8 +140,8 @@ class TrainConfig:
         2 s (double pendulum), as in the paper.
     grid : int, optional
         Points per coordinate of the reward's landscape; default
-        :data:`rl.rewards.DEFAULT_GRIDS` (model, dataset) or
-        :data:`rl.rewards.ONLINE_GRIDS` (online).
+        the task's ``reward_grid`` (model, dataset) or ``online_grid``
+        (online), :mod:`rl.tasks`.
     refit_every : int, default=5000
         ``source="online"``: steps between refits on the replay buffer (K).
     env_options : mapping, optional
@@ -221,9 +221,9 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # frozen: normalise through the back door, once
-        if self.system not in rl.envs.ENV_IDS:
+        if self.system not in tasks.TASKS:
             raise ValueError(
-                f"system={self.system!r} is unknown; valid systems: {', '.join(rl.envs.ENV_IDS)}"
+                f"system={self.system!r} is unknown; valid systems: {', '.join(tasks.TASKS)}"
             )
         if self.reward not in REWARDS:
             raise ValueError(
@@ -277,10 +277,11 @@ class TrainConfig:
                     f"{name}={getattr(self, name)} must be a multiple of n_envs={self.n_envs}: "
                     f"each step collects {self.n_envs} transitions"
                 )
-        if self.source == "online" and self.learning_starts < rl.envs.EPISODE_STEPS:
+        episode = tasks.get(self.system).episode_steps
+        if self.source == "online" and self.learning_starts < episode:
             raise ValueError(
                 f"learning_starts={self.learning_starts} must be at least one episode "
-                f"({rl.envs.EPISODE_STEPS} steps) for source='online': the first fit needs data"
+                f"({episode} steps) for source='online': the first fit needs data"
             )
 
     @property

@@ -18,7 +18,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecEnvWrapper
 
-from rl.envs import ENV_IDS, EPISODE_STEPS
+from rl import tasks
 from rl.envs.base import step_together
 from rl.rewards import Reward
 from rl.wrappers import check_reward_matches
@@ -30,8 +30,8 @@ class BatchedVecEnv(DummyVecEnv):
     """``n_envs`` copies of one lyapest environment whose physics step as one batch.
 
     Behaves exactly as a :class:`~stable_baselines3.common.vec_env.DummyVecEnv`
-    of ``gym.make(ENV_IDS[system], **env_kwargs)`` environments (same seeds,
-    same observations, rewards, time limit of :data:`rl.envs.EPISODE_STEPS`
+    of ``gym.make(tasks.get(system).env_id, **env_kwargs)`` environments (same seeds,
+    same observations, rewards, time limit of the task's ``episode_steps``
     steps, ``terminal_observation`` and ``TimeLimit.truncated`` in the info of
     an episode's last step, automatic reset; a test checks it), but
     :meth:`step_wait` advances them all with one
@@ -54,11 +54,14 @@ class BatchedVecEnv(DummyVecEnv):
     """
 
     def __init__(self, system: str, n_envs: int, **env_kwargs) -> None:
-        if system not in ENV_IDS:
-            raise ValueError(f"system={system!r} is unknown; valid systems: {', '.join(ENV_IDS)}")
+        if system not in tasks.TASKS:
+            raise ValueError(
+                f"system={system!r} is unknown; valid systems: {', '.join(tasks.TASKS)}"
+            )
         if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
             raise ValueError(f"n_envs={n_envs!r} must be a whole number >= 1")
-        env_id = ENV_IDS[system]
+        self.task = tasks.get(system)
+        env_id = self.task.env_id
         super().__init__([lambda: gym.make(env_id, **env_kwargs).unwrapped] * n_envs)
         self.system = self.envs[0].system
         self._elapsed = np.zeros(n_envs, dtype=int)
@@ -76,7 +79,7 @@ class BatchedVecEnv(DummyVecEnv):
         self._elapsed += 1
         for i, (env, obs) in enumerate(zip(envs, observations, strict=True)):
             info = env._info()
-            done = bool(self._elapsed[i] >= EPISODE_STEPS)
+            done = bool(self._elapsed[i] >= self.task.episode_steps)
             # gymnasium's TimeLimit truncates; SB3 bootstraps through a truncation.
             info["TimeLimit.truncated"] = done
             if done:

@@ -65,17 +65,22 @@ def test_regenerating_a_recipe_gives_the_committed_arrays():
     assert content_digest(stored) == entry.content_sha256
 
 
-def test_rl_environments_use_the_same_limits_and_step():
-    pytest.importorskip("gymnasium")
-    from rl.envs import CartPoleEnv, DoublePendulumEnv, PendulumEnv
-    from rl.envs.base import CONTROL_DT, EPISODE_STEPS, SUBSTEPS
-
-    assert (bd.CONTROL_DT, bd.SUBSTEPS, bd.EPISODE_STEPS) == (CONTROL_DT, SUBSTEPS, EPISODE_STEPS)
-    for env_cls in (PendulumEnv, CartPoleEnv, DoublePendulumEnv):
-        env = env_cls()
-        assert bd.ACTION_LIMITS[env.system.name] == env.max_action
-        assert env.rest_noise == bd.REST_NOISE
-        env.close()
+@pytest.mark.parametrize("name", list(BUILTIN))
+def test_each_file_is_recorded_under_its_systems_task(name):
+    # The file's own metadata against the system's facts, which the RL tasks read too.
+    ds = load_builtin(name)
+    entry = BUILTIN[name]
+    system = systems.get(entry.recipe.system)
+    facts = system.facts
+    assert ds.dt == pytest.approx(facts.control_dt, rel=1e-12)
+    assert ds.state_names == system.state_names and ds.action_names == system.action_names
+    assert ds.periods == system.periods
+    assert ds.n_samples == entry.n_samples
+    assert np.all(ds.episode_lengths() == bd.EPISODE_STEPS + 1)
+    # Actions within the actuator limit, and the limit reached (OU std = limit).
+    limit = facts.action_limit
+    assert np.abs(ds.actions).max() <= limit * (1 + 1e-6)
+    assert np.abs(ds.actions).max() >= limit * (1 - 1e-6)
 
 
 # -- corrupt, truncated, regenerated ----------------------------------------------------

@@ -21,14 +21,13 @@ import numpy as np
 from double_pendulum_tips import final_rollouts, sweep_rewards  # beside this script
 from scipy.stats import spearmanr
 
-import rl.envs
+import rl.tasks
 from lyapest.compare import Coverage
 from lyapest.datasets import load_builtin
 from lyapest.local_maps import LocalLinearMaps
 from lyapest.sample import auto_order
 from rl.algorithms import one_thread
 from rl.landscape_cache import grid_box
-from rl.rewards import DEFAULT_GRIDS
 
 N_STATES = 20_000
 
@@ -46,14 +45,14 @@ def describe(name: str, model: np.ndarray, data: np.ndarray) -> str:
 def main() -> None:
     """Print the comparison over random states and along the SuPLE-dataset rollouts."""
     one_thread()
-    system = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped.system
+    system = gym.make(rl.tasks.get("double_pendulum").env_id).unwrapped.system
     dataset = load_builtin("double_pendulum-rest")
     model, data = sweep_rewards(system).values()
     n_features = system.state_dim + system.action_dim
     k = LocalLinearMaps(order=auto_order(n_features)).fit(dataset).n_neighbors_
     coverage = Coverage(dataset, n_neighbors=k)
 
-    lo, hi = grid_box(system, DEFAULT_GRIDS["double_pendulum"])
+    lo, hi = grid_box(system, rl.tasks.get("double_pendulum").reward_grid)
     states = np.random.default_rng(0).uniform(lo, hi, (N_STATES, system.state_dim))
     no_action = np.zeros((N_STATES, system.action_dim))
     covered = coverage.covered(states)

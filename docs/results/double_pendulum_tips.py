@@ -21,7 +21,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-import rl.envs
+import rl.tasks
 from lyapest.datasets import load_builtin
 from rl.algorithms import load_agent, one_thread
 from rl.evaluate import saved_models
@@ -62,7 +62,7 @@ def final_rollouts(pattern: str = "*"):
 def main() -> None:
     """Print one line per run, after the landscapes' values at rest and upright."""
     one_thread()
-    system = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped.system
+    system = gym.make(rl.tasks.get("double_pendulum").env_id).unwrapped.system
     rewards = sweep_rewards(system)
     rest_upright = np.stack([np.zeros(system.state_dim), system.upright])
     no_action = np.zeros((2, system.action_dim))

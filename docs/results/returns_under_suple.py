@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-import rl.envs
+import rl.tasks
 from lyapest.datasets import load_builtin
 from rl.algorithms import load_agent, one_thread
 from rl.rewards import make_reward
@@ -33,7 +33,7 @@ def main() -> None:
     """Print the return of each policy under each reward."""
     one_thread()
     for system, policies in POLICIES.items():
-        env_system = gym.make(rl.envs.ENV_IDS[system]).unwrapped.system
+        env_system = gym.make(rl.tasks.get(system).env_id).unwrapped.system
         horizon = HORIZONS[system]
         dataset = load_builtin(f"{system}-rest")
         rewards = {

@@ -34,8 +34,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from lyapest._validation import as_actions, as_states
+from lyapest.conventions import wrap_periodic
 from lyapest.integrate import rk4_step
+from lyapest.validation import as_actions, as_states
 
 __all__ = ["SystemFacts", "System", "FlowSystem", "MapSystem"]
 
@@ -221,12 +222,11 @@ class System:
         )
 
     def wrap(self, x: np.ndarray) -> np.ndarray:
-        """Map periodic coordinates into ``[-p/2, p/2)``; other coordinates unchanged."""
-        x = np.array(x, dtype=float, copy=True)
-        for i, p in enumerate(self.periods):
-            if p is not None:
-                x[..., i] = (x[..., i] + 0.5 * p) % p - 0.5 * p
-        return x
+        """Map periodic coordinates into ``[-p/2, p/2)``; other coordinates unchanged.
+
+        :func:`lyapest.conventions.wrap_periodic` with :attr:`periods`.
+        """
+        return wrap_periodic(x, self.periods)
 
     # -- equations: override either dynamics() or vector_field()/jacobian() --
     def vector_field(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:

@@ -1,17 +1,18 @@
 """What the three swing-up environments share: stepping a lyapest system, observations, frames.
 
 An environment owns no physics: it holds a :class:`lyapest.systems.System`
-built with ``dt = 0.1`` s and 10 RK4 substeps, scales the agent's action from
-[-1, 1] to the actuator's limit, and advances the state with
-``system.step``. Subclasses say which system, the actuator limit, the
-observation bounds and how to draw a frame.
+built by its task (:mod:`rl.tasks`: ``dt = 0.1`` s and 10 RK4 substeps),
+scales the agent's action from [-1, 1] to the actuator's limit (default the
+system's ``facts.action_limit``), and advances the state with
+``system.step``. Subclasses say which system, the observation bounds and how
+to draw a frame.
 
 Observations, in state order: every angle becomes ``(cos, sin)``, every other
 coordinate is kept, clipped to ``±observation_limits`` (the raw, unclipped
 state is in ``info["state"]``). ``reset`` starts at rest (all zeros) plus
 uniform noise of ``±rest_noise`` on every coordinate, or, with
-``random_reset=True``, uniformly over the box of
-:data:`lyapest.landscape.DEFAULT_RANGES` with angles anywhere (auxiliary
+``random_reset=True``, uniformly over the box of the system's default
+landscape ranges (``facts.ranges``) with angles anywhere (auxiliary
 exploration).
 """
 
@@ -24,20 +25,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from lyapest import systems
-from lyapest._validation import as_states
-from lyapest.landscape import DEFAULT_RANGES
 from lyapest.systems.base import System
+from lyapest.validation import as_states
+from rl import tasks
 from rl.rewards import Reward, make_reward
 
-__all__ = ["LyapestEnv", "Canvas", "step_together", "CONTROL_DT", "SUBSTEPS", "EPISODE_STEPS"]
-
-#: Control step in s; the action is held over it.
-CONTROL_DT = 0.1
-#: RK4 steps per control step (integration step 0.01 s).
-SUBSTEPS = 10
-#: Steps per episode (20 s), set by ``max_episode_steps`` at registration.
-EPISODE_STEPS = 200
+__all__ = ["LyapestEnv", "Canvas", "step_together"]
 
 # The rewards an environment computes itself: closed-form task rewards. The
 # Lyapunov rewards need a landscape and come through rl.wrappers.LyapunovReward.
@@ -49,8 +42,9 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
 
     Parameters
     ----------
-    max_action : float
-        Actuator limit (N·m or N) that action 1 is scaled to.
+    max_action : float, optional
+        Actuator limit (N·m or N) that action 1 is scaled to; default the
+        task's (the system's ``facts.action_limit``).
     render_mode : {"rgb_array"}, optional
     random_reset : bool, default=False
         Reset to uniformly random states instead of rest.
@@ -60,23 +54,22 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    #: Registered system name (:func:`lyapest.systems.get`).
+    #: Registered system name (:func:`lyapest.systems.get`), with a task in :mod:`rl.tasks`.
     system_name: ClassVar[str]
     #: Name of the actuator limit in the subclass's signature, for messages.
     action_parameter: ClassVar[str] = "max_action"
     #: Clip bound of each non-angle coordinate in the observation.
     observation_limits: ClassVar[dict[str, float]]
-    #: Half-width of the uniform noise around rest, per coordinate.
-    rest_noise: ClassVar[float] = 0.05
 
     def __init__(
         self,
-        max_action: float,
+        max_action: float | None = None,
         render_mode: str | None = None,
         random_reset: bool = False,
         reward: str = "quadratic",
     ) -> None:
-        max_action = float(max_action)
+        self.task: tasks.Task = tasks.get(self.system_name)
+        max_action = self.task.action_limit if max_action is None else float(max_action)
         if not (np.isfinite(max_action) and max_action > 0):
             raise ValueError(f"{self.action_parameter}={max_action!r} must be a positive number")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -89,7 +82,9 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
                 f"reward={reward!r}: an environment computes {' or '.join(_TASK_REWARDS)}; "
                 "for suple or maxle wrap it: rl.wrappers.LyapunovReward(env, 'suple')"
             )
-        self.system: System = systems.get(self.system_name, dt=CONTROL_DT, substeps=SUBSTEPS)
+        self.system: System = self.task.make_system()
+        #: Half-width of the uniform noise around rest, per coordinate.
+        self.rest_noise = self.task.rest_noise
         self.max_action = max_action
         self.render_mode = render_mode
         self.random_reset = bool(random_reset)
@@ -106,7 +101,7 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
         n_actions = self.system.action_dim
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n_actions,), dtype=np.float32)
 
-        ranges = DEFAULT_RANGES[self.system.name]
+        ranges = self.system.facts.ranges
         box = [(-np.pi, np.pi) if p else ranges[name] for name, p in self._coords()]
         self._random_lo, self._random_hi = np.array(box).T
         self.state = np.zeros(self.system.state_dim)

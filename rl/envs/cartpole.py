@@ -78,8 +78,9 @@ class CartPoleEnv(LyapestEnv):
     ----------
     render_mode : {"rgb_array"}, optional
         Frames of 600 × 300 pixels.
-    max_force : float, default=2.0
-        Force in N that action 1 gives.
+    max_force : float, optional
+        Force in N that action 1 gives; default 2, the cart-pole's
+        ``facts.action_limit``.
     track_limit : float, default=2.4
         Half-length of the track in m.
     random_reset : bool, default=False
@@ -98,7 +99,7 @@ class CartPoleEnv(LyapestEnv):
         self,
         render_mode: str | None = None,
         *,
-        max_force: float = 2.0,
+        max_force: float | None = None,
         track_limit: float = 2.4,
         random_reset: bool = False,
         reward: str = "quadratic",

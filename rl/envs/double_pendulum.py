@@ -69,8 +69,9 @@ class DoublePendulumEnv(LyapestEnv):
     ----------
     render_mode : {"rgb_array"}, optional
         Frames of 500 × 500 pixels.
-    max_torque : float, default=2.0
-        Elbow torque in N·m that action 1 gives.
+    max_torque : float, optional
+        Elbow torque in N·m that action 1 gives; default 2, the double
+        pendulum's ``facts.action_limit``.
     random_reset : bool, default=False
     reward : {"quadratic", "sparse"}, default="quadratic"
 
@@ -87,7 +88,7 @@ class DoublePendulumEnv(LyapestEnv):
         self,
         render_mode: str | None = None,
         *,
-        max_torque: float = 2.0,
+        max_torque: float | None = None,
         random_reset: bool = False,
         reward: str = "quadratic",
     ) -> None:

@@ -69,8 +69,9 @@ class PendulumEnv(LyapestEnv):
     ----------
     render_mode : {"rgb_array"}, optional
         Frames of 500 × 500 pixels.
-    max_torque : float, default=1.25
-        Torque in N·m that action 1 gives.
+    max_torque : float, optional
+        Torque in N·m that action 1 gives; default 1.25, the pendulum's
+        ``facts.action_limit``.
     random_reset : bool, default=False
     reward : {"quadratic", "sparse"}, default="quadratic"
 
@@ -96,7 +97,7 @@ class PendulumEnv(LyapestEnv):
         self,
         render_mode: str | None = None,
         *,
-        max_torque: float = 1.25,
+        max_torque: float | None = None,
         random_reset: bool = False,
         reward: str = "quadratic",
     ) -> None:

@@ -7,13 +7,12 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 
 import rl.envs
 from lyapest import systems
-from rl.envs import ENV_IDS
-from rl.envs.base import CONTROL_DT, SUBSTEPS
+from rl import tasks
 from rl.envs.pendulum import PendulumEnv
 from rl.rewards import make_reward
 from rl.wrappers import LyapunovReward
 
-IDS = list(ENV_IDS.values())
+IDS = [tasks.get(name).env_id for name in ("pendulum", "cartpole", "double_pendulum")]
 
 
 @pytest.fixture(params=IDS)
@@ -42,7 +41,10 @@ def test_stable_baselines3_check_env(env_id):
 
 
 def test_registration_sets_the_episode_length_and_survives_reimport():
-    importlib.reload(rl.envs)  # a second registration would warn, and warnings are errors
+    # rl.tasks registers the environments; a second registration would warn, and
+    # warnings are errors.
+    importlib.reload(tasks)
+    importlib.reload(rl.envs)
     for env_id in IDS:
         assert gym.spec(env_id).max_episode_steps == 200
 
@@ -119,7 +121,7 @@ def test_observation_is_cos_sin_of_angles_and_clipped_velocities(env_id):
 @pytest.mark.parametrize("env_id", ["lyapest/Pendulum-v0", "lyapest/DoublePendulum-v0"])
 def test_step_is_the_lyapest_system_step(env_id):
     env = gym.make(env_id).unwrapped
-    system = systems.get(env.system_name, dt=CONTROL_DT, substeps=SUBSTEPS)
+    system = systems.get(env.system_name, dt=0.1, substeps=10)
     _, info = env.reset(seed=3)
     state = info["state"]
     _, _, _, _, info = env.step(np.array([0.5], dtype=np.float32))
@@ -278,25 +280,26 @@ def test_vec_env_wrapper_computes_the_same_rewards_in_one_batch():
 def test_batched_vec_env_equals_a_dummy_vec_env_of_the_same_environments(system, kwargs):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from rl.envs import ENV_IDS, EPISODE_STEPS
     from rl.vec_env import BatchedVecEnv
+
+    task = tasks.get(system)
 
     n = 3
     batched = BatchedVecEnv(system, n, **kwargs)
-    dummy = DummyVecEnv([lambda: gym.make(ENV_IDS[system], **kwargs)] * n)
+    dummy = DummyVecEnv([lambda: gym.make(task.env_id, **kwargs)] * n)
     for venv in (batched, dummy):
         venv.seed(7)
     np.testing.assert_array_equal(batched.reset(), dummy.reset())
     rng = np.random.default_rng(0)
     walls = 0
-    for t in range(EPISODE_STEPS + 20):  # across the time limit and the automatic reset
+    for t in range(task.episode_steps + 20):  # across the time limit and the automatic reset
         actions = np.sign(rng.uniform(-1, 1, size=(n, 1))).astype(np.float32)
         obs_b, rew_b, done_b, info_b = batched.step(actions)
         obs_d, rew_d, done_d, info_d = dummy.step(actions)
         np.testing.assert_allclose(obs_b, obs_d, rtol=0, atol=1e-12)
         np.testing.assert_allclose(rew_b, rew_d, rtol=1e-12)
         np.testing.assert_array_equal(done_b, done_d)
-        assert done_b.all() == (t == EPISODE_STEPS - 1)
+        assert done_b.all() == (t == task.episode_steps - 1)
         for b, d in zip(info_b, info_d, strict=True):
             assert b.keys() == d.keys()
             np.testing.assert_allclose(b["state"], d["state"], rtol=0, atol=1e-12)

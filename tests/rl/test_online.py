@@ -8,9 +8,8 @@ from stable_baselines3 import SAC  # noqa: E402
 from stable_baselines3.common.buffers import ReplayBuffer  # noqa: E402
 from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
-import rl.envs  # noqa: E402
-from lyapest import record, systems  # noqa: E402
-from rl.envs.base import CONTROL_DT, SUBSTEPS  # noqa: E402
+from lyapest import record  # noqa: E402
+from rl import tasks  # noqa: E402
 from rl.online import OnlineRefit, relabel, replay_dataset, states_from_observations  # noqa: E402
 from rl.rewards import LandscapeReward, OnlineLandscapeReward, make_reward  # noqa: E402
 from rl.wrappers import LyapunovReward  # noqa: E402
@@ -43,9 +42,9 @@ class RecordStates(gym.Wrapper):
         return out
 
 
-@pytest.mark.parametrize("name", list(rl.envs.ENV_IDS))
+@pytest.mark.parametrize("name", ["pendulum", "cartpole", "double_pendulum"])
 def test_states_are_recovered_from_observations(name, rng):
-    env = gym.make(rl.envs.ENV_IDS[name]).unwrapped
+    env = gym.make(tasks.get(name).env_id).unwrapped
     system = env.system
     states = rng.uniform(-3, 3, size=(200, system.state_dim)) * 2  # some beyond the bounds
     obs = np.stack([env.observation(s) for s in states])
@@ -72,7 +71,7 @@ def test_replay_dataset_holds_the_true_episodes():
     ds = replay_dataset(model.replay_buffer, env.unwrapped)
     true = [np.array(ep) for ep in env.episodes]
     assert ds.n_episodes == 3 and ds.episode_lengths().tolist() == [201, 201, 51]
-    assert ds.dt == CONTROL_DT and ds.periods == env.unwrapped.system.periods
+    assert ds.dt == 0.1 and ds.periods == env.unwrapped.system.periods
     err = wrapped_diff(env.unwrapped.system, ds.states, np.concatenate(true)[: ds.n_samples])
     assert np.abs(err).max() < 1e-5
     # Actions in the actuator's units, as a recorded dataset has them.
@@ -141,7 +140,7 @@ def test_a_buffer_of_batched_environments_gives_each_ones_episodes_and_rewards()
 
 
 def test_online_reward_is_zero_until_fitted_then_matches_the_dataset_source(tmp_path):
-    system = systems.get("pendulum", dt=CONTROL_DT, substeps=SUBSTEPS)
+    system = tasks.get("pendulum").make_system()
     online = make_reward("suple", system, source="online", grid=21)
     assert isinstance(online, OnlineLandscapeReward) and online.n_fits == 0
     assert float(online(np.zeros(2))) == 0.0

@@ -5,7 +5,7 @@ import pytest
 
 import rl.landscape_cache as cache
 from lyapest import model_spectrum, record, suple, systems
-from rl.envs.base import CONTROL_DT, SUBSTEPS
+from rl import tasks
 from rl.landscape_cache import PeriodicGridInterpolator
 from rl.rewards import REWARDS, SOURCES, make_reward, upright_error
 
@@ -22,7 +22,7 @@ TOLERANCES = {
 
 
 def make_system(name):
-    return systems.get(name, dt=CONTROL_DT, substeps=SUBSTEPS)
+    return tasks.get(name).make_system()
 
 
 @pytest.fixture(params=list(TOLERANCES))
