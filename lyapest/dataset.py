@@ -12,17 +12,21 @@ with exploratory, temporally correlated (Ornstein–Uhlenbeck) actions.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from lyapest.conventions import wrap_periodic
 from lyapest.validation import as_states, nonnegative_int, positive_float, positive_int
 
-__all__ = ["TrajectoryDataset", "Transitions", "record"]
+if TYPE_CHECKING:
+    from lyapest.systems.base import System
+
+__all__ = ["TrajectoryDataset", "Transitions", "record", "check_matches"]
 
 #: Version of the on-disk layout written by :meth:`TrajectoryDataset.save`.
 FORMAT_VERSION = 1
@@ -624,6 +628,52 @@ class TrajectoryDataset:
             state_names=columns[2 : 2 + n_states],
             action_names=columns[2 + n_states :] or None,
             periods=periods,
+        )
+
+
+def check_matches(
+    system: System, dataset: TrajectoryDataset, *, purpose: str = "the model"
+) -> None:
+    """Raise a ValueError naming the mismatch unless ``dataset`` is in ``system``'s layout.
+
+    The one check that a recording can stand for a system: the same state and
+    action dimensions, the same time step (relative ``1e-9``) and the same
+    periodic coordinates. Comparisons, rewards from data and landscapes from
+    data all call it.
+
+    Parameters
+    ----------
+    system : System
+    dataset : TrajectoryDataset
+    purpose : str, default="the model"
+        What needs the system's step, for the message (``"the reward"``).
+
+    Raises
+    ------
+    ValueError
+        If ``dataset`` is not a :class:`TrajectoryDataset` or does not match.
+    """
+    if not isinstance(dataset, TrajectoryDataset):
+        raise ValueError(f"expected a TrajectoryDataset, got {type(dataset).__name__}")
+    if dataset.state_dim != system.state_dim or dataset.action_dim != system.action_dim:
+        raise ValueError(
+            f"the dataset has {dataset.state_dim} state and {dataset.action_dim} action "
+            f"coordinate(s), but {system.name} has {system.state_dim} "
+            f"({', '.join(system.state_names)}) and {system.action_dim} "
+            f"({', '.join(system.action_names)}): is it a recording of another system?"
+        )
+    if not math.isclose(dataset.dt, system.dt, rel_tol=1e-9):
+        raise ValueError(
+            f"the dataset was recorded every {dataset.dt:g} s, {purpose} needs the control "
+            f"step dt={system.dt:g} s: build the system with dt={dataset.dt:g} or record the "
+            f"data every {system.dt:g} s"
+        )
+    mine = [p is not None for p in dataset.periods]
+    theirs = [p is not None for p in system.periods]
+    if mine != theirs:
+        raise ValueError(
+            f"the dataset's periodic coordinates {mine} differ from {system.name}'s {theirs} "
+            f"({', '.join(system.state_names)}); give periods= when building the dataset"
         )
 
 

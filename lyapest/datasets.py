@@ -62,6 +62,8 @@ __all__ = [
     "BuiltinDataset",
     "BUILTIN",
     "builtin_names",
+    "find_builtin",
+    "resolve_dataset",
     "builtin_root",
     "builtin_path",
     "load_builtin",
@@ -289,14 +291,76 @@ def builtin_root() -> Path:
     return Path(__file__).resolve().parents[1] / "datasets"
 
 
-def _lookup(name: str) -> BuiltinDataset:
+def find_builtin(name: str) -> BuiltinDataset | None:
+    """The built-in dataset of a name, or None.
+
+    Parameters
+    ----------
+    name : str
+        Case-insensitive, ``double-pendulum`` for ``double_pendulum`` and a
+        trailing ``.npz`` accepted (``"Pendulum-Rest"``, ``"pendulum-rest.npz"``).
+
+    Returns
+    -------
+    BuiltinDataset or None
+    """
     key = str(name).strip().lower().replace("double-pendulum", "double_pendulum")
     key = key[:-4] if key.endswith(".npz") else key
-    if key not in BUILTIN:
+    return BUILTIN.get(key)
+
+
+def _lookup(name: str) -> BuiltinDataset:
+    entry = find_builtin(name)
+    if entry is None:
         raise ValueError(
             f"unknown built-in dataset {name!r}; available: {', '.join(builtin_names())}"
         )
-    return BUILTIN[key]
+    return entry
+
+
+def resolve_dataset(
+    spec: str | os.PathLike | TrajectoryDataset, *, name: str = "dataset", verify: bool = True
+) -> TrajectoryDataset:
+    """A dataset given as a file or a built-in name: the one rule everywhere one is accepted.
+
+    Parameters
+    ----------
+    spec : str, path-like or TrajectoryDataset
+        A dataset (returned as it is), an existing ``.npz``/``.csv`` file
+        (:meth:`TrajectoryDataset.load`), or a built-in name
+        (:func:`find_builtin`, loaded by :func:`load_builtin`). An existing
+        file wins over a built-in name.
+    name : str, default="dataset"
+        The argument's name in error messages.
+    verify : bool, default=True
+        Check a built-in file against its checksums (:func:`load_builtin`).
+
+    Returns
+    -------
+    TrajectoryDataset
+
+    Raises
+    ------
+    ValueError
+        If the spec is neither: ``no such file`` for a path (a ``.npz`` or
+        ``.csv`` suffix, or a folder separator), otherwise a message listing
+        the built-in names.
+    """
+    if isinstance(spec, TrajectoryDataset):
+        return spec
+    path = Path(spec)
+    if path.is_file():
+        return TrajectoryDataset.load(path)
+    entry = find_builtin(str(spec))
+    if entry is not None:
+        return load_builtin(entry.name, verify=verify)
+    text = str(spec)
+    if path.suffix in (".npz", ".csv") or os.sep in text or "/" in text:
+        raise ValueError(f"{name}={text!r}: no such file")
+    raise ValueError(
+        f"{name}={text!r} is neither a .npz/.csv file nor a built-in dataset "
+        f"({', '.join(builtin_names())})"
+    )
 
 
 def builtin_path(name: str, root: str | os.PathLike | None = None) -> Path:

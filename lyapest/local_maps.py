@@ -634,10 +634,26 @@ class LocalLinearMaps(BaseEstimator):
         ds = self._fit_dataset if dataset is None else dataset
         if not isinstance(ds, TrajectoryDataset):
             raise ValueError(f"expected a TrajectoryDataset, got {type(ds).__name__}")
-        index = np.arange(ds.n_samples) if self._is_fit_dataset(ds) else None
+        index = np.arange(ds.n_samples) if self.is_fit_dataset(ds) else None
         return self.local_fit(ds.states, ds.actions, sample_index=index)
 
-    def _is_fit_dataset(self, ds: TrajectoryDataset) -> bool:
+    def is_fit_dataset(self, ds: TrajectoryDataset) -> bool:
+        """Whether ``ds`` holds the same samples as the fitted dataset.
+
+        Then its samples are the fit's own and queries at them exclude
+        themselves and their Theiler window (:meth:`along`).
+
+        Parameters
+        ----------
+        ds : TrajectoryDataset
+
+        Returns
+        -------
+        bool
+            True for the fitted object itself or an equal copy (same states,
+            actions, episodes, ``dt`` and periods).
+        """
+        check_is_fitted(self, "tree_")
         fit = self._fit_dataset
         return ds is fit or (
             ds.states.shape == fit.states.shape

@@ -31,7 +31,7 @@ def tangent_steps(
         Receives the final states under key ``"state"`` when the generator ends.
     """
     for _ in range(n_steps):
-        x, jac, _ = system._step(x, u, True, False)
+        x, jac, _ = system.step_batch(x, u, tangent=True)
         yield jac
     if out is not None:
         out["state"] = x
@@ -182,7 +182,7 @@ def global_spectrum(
     array([ 0.42, -1.62])
     """
     if x0 is None:
-        x0 = getattr(system, "typical_state", None)
+        x0 = system.typical_state
         if x0 is None:
             raise ValueError(f"{type(system).__name__} has no typical_state: give x0")
     x, _ = as_states(x0, system.state_dim, "x0")

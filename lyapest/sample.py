@@ -323,7 +323,7 @@ class SampleLyapunov(BaseEstimator):
 
     # -- truncated spectra along recorded data ------------------------------------
     def _jacobians_for(self, dataset) -> tuple[TrajectoryDataset, LocalFit]:
-        if dataset is None or self.maps_._is_fit_dataset(dataset):
+        if dataset is None or self.maps_.is_fit_dataset(dataset):
             return self._dataset, self.fit_diagnostics_
         if not isinstance(dataset, TrajectoryDataset):
             raise ValueError(f"expected a TrajectoryDataset, got {type(dataset).__name__}")

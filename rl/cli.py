@@ -119,7 +119,7 @@ def _add_evaluate(sub) -> None:
 
 def _run_evaluate(args) -> int:
     from rl.algorithms import one_thread
-    from rl.evaluate import evaluate_run
+    from rl.runs import evaluate_run
 
     one_thread()
 

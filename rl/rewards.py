@@ -73,6 +73,7 @@ import numpy as np
 
 from lyapest.conventions import seconds_to_steps
 from lyapest.dataset import TrajectoryDataset
+from lyapest.datasets import resolve_dataset
 from lyapest.model import model_spectrum
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import max_le, suple
@@ -392,9 +393,9 @@ class LandscapeReward(Reward):
         system : System
             Names the coordinates and fixes ``dt``; its equations are not used.
         dataset : TrajectoryDataset, str or PathLike
-            The recorded transitions, or a ``.npz``/``.csv`` file of them
-            (:meth:`lyapest.TrajectoryDataset.load`), recorded every
-            ``system.dt``.
+            The recorded transitions, a ``.npz``/``.csv`` file of them or a
+            built-in dataset's name (:func:`lyapest.datasets.resolve_dataset`),
+            recorded every ``system.dt``.
         kind, horizon_seconds, grid, method, cache_dir, progress
             As for :meth:`from_model`.
         estimator_params : mapping, optional
@@ -412,8 +413,7 @@ class LandscapeReward(Reward):
             the system's layout or control step.
         """
         _check_kind(kind)
-        if not isinstance(dataset, TrajectoryDataset):
-            dataset = TrajectoryDataset.load(dataset)
+        dataset = resolve_dataset(dataset)
         horizon = _horizon_steps(system, horizon_seconds)
         grid = tasks.grids(system)[0] if grid is None else grid
         land = cached_dataset_landscape(

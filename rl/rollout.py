@@ -20,7 +20,7 @@ import numpy as np
 
 from lyapest.atomic import atomic_path
 from rl import tasks
-from rl.evaluate import SUCCESS_THRESHOLD, TEST_SEED, Policy, saved_models
+from rl.evaluate import SUCCESS_THRESHOLD, TEST_SEED, Policy
 from rl.rewards import upright_error
 
 __all__ = ["Rollout", "rollout", "plot_rollout", "rollout_run"]
@@ -192,6 +192,7 @@ def rollout_run(
         The PNG written.
     """
     from rl.algorithms import load_agent
+    from rl.runs import saved_models  # the run's training stack only when a run is read
 
     if checkpoint not in ("final", "best"):
         raise ValueError(f"checkpoint={checkpoint!r} must be 'final' or 'best'")

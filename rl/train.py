@@ -72,6 +72,7 @@ from tqdm.auto import tqdm
 import lyapest
 from lyapest.atomic import atomic_path
 from lyapest.dataset import TrajectoryDataset
+from lyapest.datasets import resolve_dataset
 from rl import tasks
 from rl.algorithms import check_algorithm, make_agent, one_thread, versions
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD, evaluate_policy
@@ -603,19 +604,7 @@ def _make_lyapunov_reward(config: TrainConfig, system):
 
 def _load_dataset(config: TrainConfig) -> TrajectoryDataset:
     """The configured dataset: a file, or a built-in name (default ``<system>-rest``)."""
-    name = config.dataset or f"{config.system}-rest"
-    if Path(name).suffix in (".npz", ".csv") or os.sep in name:
-        if not Path(name).is_file():
-            raise ValueError(f"dataset={name!r}: no such file")
-        return TrajectoryDataset.load(name)
-    from lyapest.datasets import builtin_names, load_builtin
-
-    if name not in builtin_names():
-        raise ValueError(
-            f"dataset={name!r} is neither a .npz/.csv file nor a built-in dataset "
-            f"({', '.join(builtin_names())})"
-        )
-    return load_builtin(name)
+    return resolve_dataset(config.dataset or f"{config.system}-rest")
 
 
 class _CsvLog:

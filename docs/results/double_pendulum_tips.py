@@ -24,9 +24,9 @@ import numpy as np
 import rl.tasks
 from lyapest.datasets import load_builtin
 from rl.algorithms import load_agent, one_thread
-from rl.evaluate import saved_models
 from rl.rewards import make_reward
 from rl.rollout import rollout
+from rl.runs import saved_models
 
 HORIZON = 1.0  # s, the sweep's
 

@@ -300,6 +300,34 @@ class System:
         x_next, a, b = self._step(x, u, True, action_tangent)
         return (x_next, a, b) if action_tangent else (x_next, a)
 
+    def step_batch(
+        self, x: np.ndarray, u: np.ndarray, *, tangent: bool = False, action_tangent: bool = False
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+        """One control step of validated batches, without input checks (the engines' hot path).
+
+        :meth:`step` and :meth:`step_with_tangent` check and broadcast their
+        inputs, then call this; a loop over many steps of the same batch (the
+        model's spectra) checks once and calls this directly.
+
+        Parameters
+        ----------
+        x : ndarray of shape (batch, n)
+            Finite float states.
+        u : ndarray of shape (batch, m)
+            Finite float actions, held over the step.
+        tangent : bool, default=False
+            Also return ``d x_next / d x``.
+        action_tangent : bool, default=False
+            Also return ``d x_next / d u`` (and ``d x_next / d x``).
+
+        Returns
+        -------
+        x_next : ndarray of shape (batch, n)
+        dx_next_dx : ndarray of shape (batch, n, n) or None
+        dx_next_du : ndarray of shape (batch, n, m) or None
+        """
+        return self._step(x, u, tangent, action_tangent)
+
     def _step(self, x, u, tangent, action_tangent):
         raise NotImplementedError
 

@@ -189,7 +189,7 @@ def test_train_writes_a_complete_run_and_skips_it_when_finished(tmp_path):
 
 def test_sbx_trains_evaluates_and_reloads_like_sb3(tmp_path):
     pytest.importorskip("sbx")
-    from rl.evaluate import evaluate_run
+    from rl.runs import evaluate_run
 
     options = dict(
         algorithm="sbx-sac", reward="suple", source="online", learning_starts=200, refit_every=50
