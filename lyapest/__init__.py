@@ -2,6 +2,8 @@
 
 The layers, bottom up (see ``docs/architecture.md``):
 
+* :mod:`lyapest.conventions`, :mod:`lyapest.validation`: periodic wrapping,
+  seconds to steps, argument checks (shared by ``rl``);
 * :mod:`lyapest.integrate`: the one RK4 step, with its exact tangent maps;
 * :mod:`lyapest.systems`: equations next to their Jacobians, and a registry;
 * :mod:`lyapest.spectrum`: the one engine, Jacobians to exponents;
@@ -16,6 +18,7 @@ The layers, bottom up (see ``docs/architecture.md``):
 
 from lyapest import systems
 from lyapest.classic import max_lyapunov, rosenstein, wolf
+from lyapest.conventions import seconds_to_steps, wrap_periodic
 from lyapest.dataset import TrajectoryDataset, Transitions, record
 from lyapest.datasets import from_minari, load_builtin
 from lyapest.embedding import (
@@ -69,6 +72,9 @@ __all__ = [
     "wolf",
     "smooth",
     "estimate_smoothing",
+    # conventions
+    "wrap_periodic",
+    "seconds_to_steps",
     # landscapes
     "Landscape",
     "compute_landscape",

@@ -28,9 +28,9 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from functools import partial
 from itertools import combinations_with_replacement
 from math import comb
-from numbers import Integral, Real
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -39,7 +39,14 @@ from sklearn.utils.validation import check_is_fitted
 
 from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
-from lyapest.validation import as_actions, as_states
+from lyapest.validation import (
+    as_actions,
+    as_states,
+    check_int,
+    check_option,
+    check_real,
+    validate_params,
+)
 
 __all__ = ["LocalLinearMaps", "LocalFit", "KERNELS", "default_n_neighbors"]
 
@@ -69,52 +76,30 @@ KERNELS = {
     "gaussian": _gaussian,
 }
 
-# Parameter limits, declared once: (kind, lower bound, inclusive, allowed values).
-_CONSTRAINTS = {
-    "n_neighbors": ("int", 1, True, (None,)),
-    "order": ("choice", None, None, (1, 2, 3)),
-    "evolution_steps": ("int", 1, True, ()),
-    "theiler_window": ("int", 0, True, (None,)),
-    "kernel": ("choice", None, None, tuple(KERNELS)),
-    "ridge": ("real", 0.0, True, ()),
-    "scale": ("scale", None, None, ("std", None)),
-    "max_condition": ("real", 1.0, False, ()),
-    "on_degenerate": ("choice", None, None, ("warn", "raise", "ignore")),
-    "chunk_size": ("int", 1, True, ()),
+
+def _check_scale(value, name: str) -> None:
+    if isinstance(value, str) and value == "std" or value is None:
+        return
+    arr = None if isinstance(value, str) else np.asarray(value, dtype=float)
+    if arr is None or arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise ValueError(
+            f"{name}={value!r} must be 'std', None or a 1-D array of positive numbers"
+        )
+
+
+#: Parameter limits, declared once (:func:`lyapest.validation.validate_params`).
+PARAM_CHECKS = {
+    "n_neighbors": partial(check_int, low=1, allow_none=True),
+    "order": partial(check_option, options=(1, 2, 3)),
+    "evolution_steps": partial(check_int, low=1),
+    "theiler_window": partial(check_int, low=0, allow_none=True),
+    "kernel": partial(check_option, options=tuple(KERNELS)),
+    "ridge": partial(check_real, low=0.0),
+    "scale": _check_scale,
+    "max_condition": partial(check_real, low=1.0, low_inclusive=False),
+    "on_degenerate": partial(check_option, options=("warn", "raise", "ignore")),
+    "chunk_size": partial(check_int, low=1),
 }
-
-
-def _check_param(name: str, value, rule) -> None:
-    kind, low, inclusive, allowed = rule
-    if value is None and None in allowed:
-        return
-    if kind == "choice":
-        if not isinstance(value, bool) and value in allowed:
-            return
-        raise ValueError(f"{name}={value!r} must be one of {list(allowed)}")
-    if kind == "scale":
-        if isinstance(value, str) and value in allowed:
-            return
-        arr = None if isinstance(value, str) else np.asarray(value, dtype=float)
-        if arr is None or arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
-            raise ValueError(
-                f"scale={value!r} must be 'std', None or a 1-D array of positive numbers"
-            )
-        return
-    ok_type = Integral if kind == "int" else Real
-    if isinstance(value, bool) or not isinstance(value, ok_type):
-        what = "a whole number" if kind == "int" else "a number"
-        extra = " or None" if None in allowed else ""
-        raise ValueError(f"{name}={value!r} must be {what}{extra}")
-    if not np.isfinite(value) or (value < low if inclusive else value <= low):
-        raise ValueError(f"{name}={value!r} must be {'>=' if inclusive else '>'} {low}")
-
-
-def validate_params(params: dict, constraints: dict) -> None:
-    """Check estimator parameters against a constraints table (errors name the parameter)."""
-    for name, rule in constraints.items():
-        if name in params:
-            _check_param(name, params[name], rule)
 
 
 def n_coefficients(n_features: int, order: int) -> int:
@@ -280,7 +265,8 @@ class LocalLinearMaps(BaseEstimator):
     (True, True)
     """
 
-    _parameter_constraints = _CONSTRAINTS
+    #: The parameter limits :meth:`fit` checks (:data:`PARAM_CHECKS`).
+    param_checks = PARAM_CHECKS
 
     def __init__(
         self,
@@ -326,7 +312,7 @@ class LocalLinearMaps(BaseEstimator):
                 f"fit expects a TrajectoryDataset, got {type(dataset).__name__}; build one "
                 "with TrajectoryDataset.from_arrays(states, actions, dt=...)"
             )
-        validate_params(self.get_params(), self._parameter_constraints)
+        validate_params(self.get_params(), self.param_checks)
         n, m = dataset.state_dim, dataset.action_dim
         d = n + m
         p = n_coefficients(d, self.order)

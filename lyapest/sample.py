@@ -24,16 +24,25 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from lyapest.dataset import TrajectoryDataset
-from lyapest.local_maps import _CONSTRAINTS as _MAP_CONSTRAINTS
-from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients, validate_params
+from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
+from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients
 from lyapest.spectrum import accumulate_log_stretch, to_rate
-from lyapest.validation import as_actions, as_states, positive_int
+from lyapest.validation import (
+    as_actions,
+    as_states,
+    check_int,
+    check_option,
+    check_real,
+    positive_int,
+    validate_params,
+)
 
 __all__ = ["SampleLyapunov", "AlongSpectra", "SampleGlobalSpectrum", "auto_order"]
 
@@ -50,15 +59,17 @@ _MAP_PARAMS = (
     "chunk_size",
 )
 
-_CONSTRAINTS = {
-    **_MAP_CONSTRAINTS,
-    "horizon": ("int", 1, True, ()),
-    "n_bootstrap": ("int", 1, True, ()),
-    "confidence": ("real", 0.0, False, ()),
-    "block_length": ("int", 1, True, (None,)),
-    "transient": ("int", 0, True, ()),
-    "base": ("real", 1.0, False, (None,)),
-    "order": ("choice", None, None, (None, 1, 2, 3)),
+#: Parameter limits, declared once: the local maps' and the spectrum's own
+#: (:func:`lyapest.validation.validate_params`).
+PARAM_CHECKS = {
+    **_MAP_CHECKS,
+    "horizon": partial(check_int, low=1),
+    "n_bootstrap": partial(check_int, low=1),
+    "confidence": partial(check_real, low=0.0, low_inclusive=False),
+    "block_length": partial(check_int, low=1, allow_none=True),
+    "transient": partial(check_int, low=0),
+    "base": partial(check_real, low=1.0, low_inclusive=False, allow_none=True),
+    "order": partial(check_option, options=(None, 1, 2, 3)),
 }
 
 #: ``order=None`` picks the highest order up to 3 with at most this many coefficients.
@@ -233,7 +244,8 @@ class SampleLyapunov(BaseEstimator):
     array([ 0.42, -1.62])
     """
 
-    _parameter_constraints = _CONSTRAINTS
+    #: The parameter limits :meth:`fit` checks (:data:`PARAM_CHECKS`).
+    param_checks = PARAM_CHECKS
 
     def __init__(
         self,
@@ -277,7 +289,7 @@ class SampleLyapunov(BaseEstimator):
     # -- fitting ----------------------------------------------------------------
     def _validate(self) -> None:
         params = self.get_params()
-        validate_params(params, self._parameter_constraints)
+        validate_params(params, self.param_checks)
         if not 0.0 < self.confidence < 1.0:
             raise ValueError(f"confidence={self.confidence!r} must be in (0, 1)")
         if self.horizon % self.evolution_steps:

@@ -78,7 +78,7 @@ from lyapest.model import model_spectrum
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import max_le, suple
 from lyapest.systems.base import System
-from lyapest.validation import as_actions, as_states
+from lyapest.validation import as_actions, as_states, check_real
 from rl import tasks
 from rl.landscape_cache import (
     PeriodicGridInterpolator,
@@ -177,13 +177,6 @@ class Reward(ABC):
         return f"{type(self).__name__}(system={self.system.name!r})"
 
 
-def _nonnegative(value, name: str) -> float:
-    v = float(value)
-    if not math.isfinite(v) or v < 0:
-        raise ValueError(f"{name}={value!r} must be a finite number >= 0")
-    return v
-
-
 class QuadraticReward(Reward):
     """Negative quadratic cost to upright: ``-(d² + w_v Σ v² + w_a Σ a²)``.
 
@@ -202,8 +195,8 @@ class QuadraticReward(Reward):
         self, system: System, velocity_weight: float = 0.1, action_weight: float = 0.001
     ) -> None:
         super().__init__(system)
-        self.velocity_weight = _nonnegative(velocity_weight, "velocity_weight")
-        self.action_weight = _nonnegative(action_weight, "action_weight")
+        self.velocity_weight = check_real(velocity_weight, "velocity_weight", 0)
+        self.action_weight = check_real(action_weight, "action_weight", 0)
         upright_error(system, np.zeros(system.state_dim))  # fails early without an upright
         self._velocity = np.array([n.endswith("_dot") for n in system.state_names])
 

@@ -53,7 +53,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
-import math
 import os
 import platform
 import shutil
@@ -73,6 +72,7 @@ import lyapest
 from lyapest.atomic import atomic_path
 from lyapest.dataset import TrajectoryDataset
 from lyapest.datasets import resolve_dataset
+from lyapest.validation import check_int, check_real
 from rl import tasks
 from rl.algorithms import check_algorithm, make_agent, one_thread, versions
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD, evaluate_policy
@@ -247,11 +247,13 @@ class TrainConfig:
         for name in _INT_FIELDS:
             low = 0 if name in ("seed", "learning_starts") else 1
             set_(self, name, _as_int(getattr(self, name), name, low))
-        for name, (low, high) in _REAL_FIELDS.items():
-            set_(self, name, _as_real(getattr(self, name), name, low, high))
+        for name, limits in _REAL_FIELDS.items():
+            set_(self, name, check_real(getattr(self, name), name, **limits))
         if self.horizon_seconds is not None:
             set_(
-                self, "horizon_seconds", _as_real(self.horizon_seconds, "horizon_seconds", 0, None)
+                self,
+                "horizon_seconds",
+                check_real(self.horizon_seconds, "horizon_seconds", 0, low_inclusive=False),
             )
         if self.grid is not None:
             set_(self, "grid", _as_int(self.grid, "grid", 3))
@@ -356,37 +358,19 @@ _INT_FIELDS = (
     "eval_trajectories",
     "checkpoint_every",
 )
-# name: (exclusive lower bound, inclusive upper bound or None)
+# name: the limits of check_real (lower bounds exclusive; gamma < 1 too, so that
+# returns stay finite).
 _REAL_FIELDS = {
-    "learning_rate": (0.0, None),
-    "gamma": (0.0, 1.0),
-    "tau": (0.0, 1.0),
-    "success_threshold": (0.0, None),
+    "learning_rate": {"low": 0, "low_inclusive": False},
+    "gamma": {"low": 0, "high": 1, "low_inclusive": False, "high_inclusive": False},
+    "tau": {"low": 0, "high": 1, "low_inclusive": False},
+    "success_threshold": {"low": 0, "low_inclusive": False},
 }
 
 
 def _as_int(value, name: str, low: int) -> int:
     """A whole number ``>= low`` (an integral float such as 1e5 from YAML is accepted)."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise ValueError(f"{name}={value!r} must be a whole number >= {low}")
-    if not (math.isfinite(value) and value == int(value) and value >= low):
-        raise ValueError(f"{name}={value!r} must be a whole number >= {low}")
-    return int(value)
-
-
-def _as_real(value, name: str, low: float, high: float | None) -> float:
-    """A finite number in ``(low, high]`` (``high`` open for gamma)."""
-    ok = not isinstance(value, bool) and isinstance(value, int | float | np.integer | np.floating)
-    v = float(value) if ok else math.nan
-    if name == "gamma":
-        ok = ok and low < v < high
-        expected = f"in ({low:g}, {high:g})"
-    else:
-        ok = ok and math.isfinite(v) and v > low and (high is None or v <= high)
-        expected = f"> {low:g}" if high is None else f"in ({low:g}, {high:g}]"
-    if not ok:
-        raise ValueError(f"{name}={value!r} must be {expected}")
-    return v
+    return check_int(value, name, low, integral_float=True)
 
 
 @dataclass(frozen=True)

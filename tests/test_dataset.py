@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lyapest import TrajectoryDataset, record, systems
+from lyapest.dataset import check_matches
 
 
 def small_dataset(with_actions=True):
@@ -278,3 +279,19 @@ def test_record_divergence_is_reported():
     lin = systems.LinearMap(A=1e200 * np.eye(1))
     with pytest.raises(ValueError, match=r"diverged after 1 step\(s\)"):
         record(lin, [1e200], 5)
+
+
+# -- one check that a dataset can stand for a system --------------------------------
+def test_check_matches_names_each_mismatch():
+    pend = systems.get("pendulum", dt=0.1)
+    ds = record(pend, np.zeros((2, 2)), 5, seed=0)
+    check_matches(pend, ds)  # a recording of the system itself
+    with pytest.raises(ValueError, match=r"2 state and 1 action coordinate\(s\), but cartpole"):
+        check_matches(systems.get("cartpole", dt=0.1), ds)
+    with pytest.raises(ValueError, match="recorded every 0.1 s, the reward needs .* dt=0.05 s"):
+        check_matches(systems.get("pendulum", dt=0.05), ds, purpose="the reward")
+    flat = TrajectoryDataset(ds.states, ds.actions, dt=0.1, episode_ids=ds.episode_ids)
+    with pytest.raises(ValueError, match=r"periodic coordinates \[False, False\] differ"):
+        check_matches(pend, flat)
+    with pytest.raises(ValueError, match="expected a TrajectoryDataset, got ndarray"):
+        check_matches(pend, ds.states)

@@ -289,3 +289,21 @@ def test_from_minari_without_minari_says_how_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "minari", None)
     with pytest.raises(ImportError, match=r"pip install 'lyapest\[minari\]'"):
         from_minari("anything")
+
+
+# -- a file or a built-in name -----------------------------------------------------
+def test_resolve_dataset_takes_a_dataset_a_file_or_a_builtin_name(tmp_path):
+    builtin = bd.resolve_dataset("Pendulum-Rest")
+    assert content_digest(builtin) == BUILTIN["pendulum-rest"].content_sha256
+    assert bd.resolve_dataset(builtin) is builtin
+    path = tmp_path / "mine.npz"
+    small = builtin.subset([0, 1])
+    small.save(path)
+    loaded = bd.resolve_dataset(path)
+    np.testing.assert_array_equal(loaded.states, small.states)
+    assert bd.find_builtin("double-pendulum-rest.npz") is BUILTIN["double_pendulum-rest"]
+    assert bd.find_builtin("lorenz-rest") is None
+    with pytest.raises(ValueError, match=r"dataset='nope/none.npz': no such file"):
+        bd.resolve_dataset("nope/none.npz")
+    with pytest.raises(ValueError, match=r"data='lorenz' is neither a .npz/.csv file nor a built"):
+        bd.resolve_dataset("lorenz", name="data")

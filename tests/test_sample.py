@@ -195,13 +195,13 @@ def test_auto_order():
 @pytest.mark.parametrize(
     ("params", "match"),
     [
-        ({"horizon": 0}, "horizon=0 must be >= 1"),
+        ({"horizon": 0}, "horizon=0 must be a whole number >= 1"),
         ({"horizon": 5, "evolution_steps": 2}, "horizon=5 must be a multiple of evolution"),
         ({"confidence": 1.5}, r"confidence=1.5 must be in \(0, 1\)"),
         ({"confidence": 0.0}, "confidence=0.0 must be > 0.0"),
-        ({"n_bootstrap": 0}, "n_bootstrap=0 must be >= 1"),
-        ({"block_length": 0}, "block_length=0 must be >= 1"),
-        ({"transient": -2}, "transient=-2 must be >= 0"),
+        ({"n_bootstrap": 0}, "n_bootstrap=0 must be a whole number >= 1"),
+        ({"block_length": 0}, "block_length=0 must be a whole number >= 1 or None"),
+        ({"transient": -2}, "transient=-2 must be a whole number >= 0"),
         ({"base": 1.0}, "base=1.0 must be > 1.0"),
         ({"order": 5}, r"order=5 must be one of \[None, 1, 2, 3\]"),
         ({"n_neighbors": 4}, "n_neighbors=4 must exceed the fit dimension 20"),
