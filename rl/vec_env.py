@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecEnvWrapper
 
+from lyapest.validation import check_int
 from rl import tasks
 from rl.envs.base import step_together
 from rl.rewards import Reward
@@ -58,8 +59,7 @@ class BatchedVecEnv(DummyVecEnv):
             raise ValueError(
                 f"system={system!r} is unknown; valid systems: {', '.join(tasks.TASKS)}"
             )
-        if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
-            raise ValueError(f"n_envs={n_envs!r} must be a whole number >= 1")
+        n_envs = check_int(n_envs, "n_envs", 1)
         self.task = tasks.get(system)
         env_id = self.task.env_id
         super().__init__([lambda: gym.make(env_id, **env_kwargs).unwrapped] * n_envs)
