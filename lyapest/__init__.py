@@ -20,7 +20,7 @@ from lyapest import systems
 from lyapest.classic import max_lyapunov, rosenstein, wolf
 from lyapest.conventions import seconds_to_steps, wrap_periodic
 from lyapest.dataset import TrajectoryDataset, Transitions, record
-from lyapest.datasets import from_minari, load_builtin
+from lyapest.datasets import load_builtin
 from lyapest.embedding import (
     choose_embedding,
     delay_embed,
@@ -31,6 +31,7 @@ from lyapest.embedding import (
 )
 from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
 from lyapest.local_maps import LocalFit, LocalLinearMaps
+from lyapest.minari import from_minari
 from lyapest.model import GlobalSpectrum, global_spectrum, model_spectrum
 from lyapest.sample import AlongSpectra, SampleGlobalSpectrum, SampleLyapunov
 from lyapest.smoothing import estimate_smoothing, smooth

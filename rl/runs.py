@@ -23,8 +23,9 @@ import numpy as np
 
 from lyapest.atomic import atomic_path
 from rl import tasks
+from rl.config import TrainConfig
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD, evaluate_policy
-from rl.train import TrainConfig, checkpoint_paths
+from rl.train import checkpoint_paths
 
 __all__ = ["evaluate_run", "saved_models"]
 
