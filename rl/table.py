@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from lyapest.atomic import atomic_path
+from rl import tasks
 from rl.train import RESULT_FILE
 
 __all__ = ["RunRow", "load_results", "markdown_table", "write_table", "LABEL_ORDER"]
@@ -58,13 +59,6 @@ LABEL_ORDER = (
     "quadratic",
     "sparse",
 )
-_SYSTEM_ORDER = ("pendulum", "cartpole", "double_pendulum")
-
-#: Test error of a scripted controller that solves the task from rest on all
-#: 5 test trajectories (energy pump, then PD or LQR near upright: ``SwingUp``
-#: and ``CartSwingUp`` in tests/rl/test_train.py), drawn as a reference: what
-#: a good policy reaches, most of it the unavoidable swing-up time.
-REFERENCE_TEST_ERROR: dict[str, float] = {"pendulum": 1.07, "cartpole": 0.67}
 
 
 @dataclass(frozen=True)
@@ -144,7 +138,7 @@ def load_results(results_dir: str | os.PathLike) -> tuple[list[RunRow], int]:
         raise ValueError(f"{root} holds no training run (no result.json or config.json below it)")
     rows.sort(
         key=lambda r: (
-            _rank(r.system, _SYSTEM_ORDER),
+            _rank(r.system, tasks.available()),  # robots in their tasks' order
             r.random_reset,  # the ablation after the main rows, in the same reward order
             _rank(r.label, LABEL_ORDER),
             r.seed,
@@ -343,10 +337,9 @@ def _plot_curves(path: Path, rows: Sequence[RunRow], system: str) -> None:
         ax_err.plot(steps, err.mean(axis=0), color=colour, lw=1.8, label=label)
         ax_err.fill_between(steps, err.min(axis=0), err.max(axis=0), color=colour, alpha=0.15)
         ax_ok.plot(steps, ok.mean(axis=0), color=colour, lw=1.8)
-    if system in REFERENCE_TEST_ERROR:
-        ax_err.axhline(
-            REFERENCE_TEST_ERROR[system], color="0.4", ls="--", lw=1, label="scripted swing-up"
-        )
+    reference = tasks.TASKS[system].reference_test_error if system in tasks.TASKS else None
+    if reference is not None:
+        ax_err.axhline(reference, color="0.4", ls="--", lw=1, label="scripted swing-up")
     ax_err.set(ylabel="test error (rad)", ylim=(0, None), title=_curves_title(rows, system))
     # Outside the axes: the curves end where a legend inside would sit.
     ax_err.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))

@@ -70,6 +70,10 @@ class Task:
     online_grid : int, default=DEFAULT_ONLINE_GRID
         Points per varied coordinate of the online landscapes, rebuilt at
         every refit (:class:`rl.rewards.OnlineLandscapeReward`).
+    reference_test_error : float, optional
+        Test error in rad of a scripted controller that solves the task from
+        rest on all test trajectories, drawn by ``suple table`` as what a good
+        policy reaches (most of it the unavoidable swing-up time).
 
     Attributes
     ----------
@@ -86,6 +90,7 @@ class Task:
     entry_point: str | Callable[..., Any]
     reward_grid: int = DEFAULT_REWARD_GRID
     online_grid: int = DEFAULT_ONLINE_GRID
+    reference_test_error: float | None = None
     substeps: int = SUBSTEPS
     episode_steps: int = EPISODE_STEPS
     rest_noise: float = REST_NOISE
@@ -198,14 +203,35 @@ def get(system: str | System) -> Task:
 # average for the pendulum (tests/rl/test_rewards.py); the double pendulum's
 # 31⁴ would cost minutes per refit, 15⁴ is a compromise. ``docs/rl.md`` lists
 # the interpolation errors (``benchmarks/bench_reward.py``).
-register(Task("pendulum", "lyapest/Pendulum-v0", "rl.envs.pendulum:PendulumEnv", 201, 101))
-register(Task("cartpole", "lyapest/CartPole-v0", "rl.envs.cartpole:CartPoleEnv", 201, 101))
+# Scripted references (energy pump, then PD or LQR near upright: ``SwingUp`` and
+# ``CartSwingUp`` in tests/rl/test_train.py) solve the pendulum and the
+# cart-pole from rest on all 5 test trajectories with these test errors.
+register(
+    Task(
+        "pendulum",
+        "lyapest/Pendulum-v0",
+        "rl.envs.pendulum:PendulumEnv",
+        reward_grid=201,
+        online_grid=101,
+        reference_test_error=1.07,
+    )
+)
+register(
+    Task(
+        "cartpole",
+        "lyapest/CartPole-v0",
+        "rl.envs.cartpole:CartPoleEnv",
+        reward_grid=201,
+        online_grid=101,
+        reference_test_error=0.67,
+    )
+)
 register(
     Task(
         "double_pendulum",
         "lyapest/DoublePendulum-v0",
         "rl.envs.double_pendulum:DoublePendulumEnv",
-        31,
-        15,
+        reward_grid=31,
+        online_grid=15,
     )
 )
