@@ -2,6 +2,8 @@
 
 The layers, bottom up (see ``docs/architecture.md``):
 
+* :mod:`lyapest.conventions`, :mod:`lyapest.validation`: periodic wrapping,
+  seconds to steps, argument checks (shared by ``rl``);
 * :mod:`lyapest.integrate`: the one RK4 step, with its exact tangent maps;
 * :mod:`lyapest.systems`: equations next to their Jacobians, and a registry;
 * :mod:`lyapest.spectrum`: the one engine, Jacobians to exponents;
@@ -16,8 +18,9 @@ The layers, bottom up (see ``docs/architecture.md``):
 
 from lyapest import systems
 from lyapest.classic import max_lyapunov, rosenstein, wolf
+from lyapest.conventions import seconds_to_steps, wrap_periodic
 from lyapest.dataset import TrajectoryDataset, Transitions, record
-from lyapest.datasets import from_minari, load_builtin
+from lyapest.datasets import load_builtin
 from lyapest.embedding import (
     choose_embedding,
     delay_embed,
@@ -28,6 +31,7 @@ from lyapest.embedding import (
 )
 from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
 from lyapest.local_maps import LocalFit, LocalLinearMaps
+from lyapest.minari import from_minari
 from lyapest.model import GlobalSpectrum, global_spectrum, model_spectrum
 from lyapest.sample import AlongSpectra, SampleGlobalSpectrum, SampleLyapunov
 from lyapest.smoothing import estimate_smoothing, smooth
@@ -69,6 +73,9 @@ __all__ = [
     "wolf",
     "smooth",
     "estimate_smoothing",
+    # conventions
+    "wrap_periodic",
+    "seconds_to_steps",
     # landscapes
     "Landscape",
     "compute_landscape",

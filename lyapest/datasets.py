@@ -11,19 +11,21 @@ an RL agent before it has learnt anything) could make them:
     arbitrary state.
 ``<system>-random``
     The contrast: the same actions, but episodes start uniformly over the
-    state box of :data:`lyapest.landscape.DEFAULT_RANGES` with the angles
-    anywhere (the environments' ``random_reset=True``).
+    state box of the system's default landscape ranges (``facts.ranges``)
+    with the angles anywhere (the environments' ``random_reset=True``).
 
-Every recording uses the control step of the RL environments in ``rl/envs``
-(0.1 s, action held over the step, 10 RK4 substeps), episodes of 200 steps
-(20 s, their episode length) and actions within their actuator limits
-(:data:`ACTION_LIMITS`). The numbers are repeated here rather than imported,
-so that the library never imports ``rl`` (and through it torch).
+Every recording uses the RL task's control step and actuator limit, which
+live with each system (``facts.control_dt``, 0.1 s with the action held over
+the step, and ``facts.action_limit``), 10 RK4 substeps (:data:`SUBSTEPS`) and
+episodes of 200 steps (20 s, :data:`EPISODE_STEPS`). The RL tasks
+(``rl.tasks``) read these same numbers, so that the library never imports
+``rl`` (and through it torch) and the two cannot drift apart.
 
 :func:`load_builtin` reads one of them and checks it against the checksums in
 :data:`BUILTIN`; :func:`record_exploration` is the recorder; the script
 ``datasets/make_datasets.py`` regenerates the files from :data:`BUILTIN`'s
-recipes. :func:`from_minari` reads a local Minari (offline-RL) dataset.
+recipes. :func:`lyapest.minari.from_minari` (also importable from here) reads a
+local Minari (offline-RL) dataset.
 
 Examples
 --------
@@ -40,22 +42,19 @@ import io
 import json
 import os
 import zipfile
-from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
 from lyapest import systems as _systems
-from lyapest._atomic import atomic_path
-from lyapest._validation import as_states, positive_float, positive_int
+from lyapest.atomic import atomic_path
 from lyapest.dataset import FORMAT_VERSION, TrajectoryDataset
-from lyapest.landscape import DEFAULT_RANGES
+from lyapest.minari import from_minari  # noqa: F401  (its home before lyapest.minari)
 from lyapest.systems.base import System
+from lyapest.validation import as_states, positive_float, positive_int
 
 __all__ = [
-    "ACTION_LIMITS",
-    "CONTROL_DT",
     "SUBSTEPS",
     "EPISODE_STEPS",
     "REST_NOISE",
@@ -64,6 +63,8 @@ __all__ = [
     "BuiltinDataset",
     "BUILTIN",
     "builtin_names",
+    "find_builtin",
+    "resolve_dataset",
     "builtin_root",
     "builtin_path",
     "load_builtin",
@@ -74,18 +75,12 @@ __all__ = [
     "from_minari",
 ]
 
-#: Actuator limits of the RL environments (``rl/envs``), in N·m, N and N·m:
-#: the pendulum's torque of the paper (too weak to lift it directly), the
-#: cart-pole's force and the double pendulum's elbow torque, both chosen in
-#: ``rl/envs`` so that a swing-up needs pumping.
-ACTION_LIMITS: dict[str, float] = {"pendulum": 1.25, "cartpole": 2.0, "double_pendulum": 2.0}
-#: Control step of the RL environments in s (``rl.envs.base.CONTROL_DT``).
-CONTROL_DT = 0.1
-#: RK4 substeps per control step (``rl.envs.base.SUBSTEPS``).
+#: RK4 substeps per control step of the recordings and of the RL tasks
+#: (``rl.tasks.Task.substeps``).
 SUBSTEPS = 10
-#: Steps per episode, 20 s (``rl.envs.base.EPISODE_STEPS``).
+#: Steps per episode, 20 s (``rl.tasks.Task.episode_steps``).
 EPISODE_STEPS = 200
-#: Half-width of the uniform noise around rest at reset (``LyapestEnv.rest_noise``).
+#: Half-width of the uniform noise around rest at reset (``rl.tasks.Task.rest_noise``).
 REST_NOISE = 0.05
 #: Gains ``(k_x, k_v)`` in N/m and N·s/m of the cart-centring term of the
 #: cart-pole recordings. The dynamics ignore the cart's position, so without
@@ -129,13 +124,23 @@ class Recipe:
     feedback: tuple[tuple[float, ...], ...] | None = None
 
     @property
+    def facts(self) -> _systems.SystemFacts:
+        """The system's facts: its RL task's actuator limit and control step."""
+        return _systems.get(self.system).facts
+
+    @property
     def max_action(self) -> float:
-        """Actuator limit of the system (:data:`ACTION_LIMITS`)."""
-        return ACTION_LIMITS[self.system]
+        """Actuator limit of the system's RL task (``facts.action_limit``)."""
+        return self.facts.action_limit
+
+    @property
+    def dt(self) -> float:
+        """Control step of the system's RL task in s (``facts.control_dt``)."""
+        return self.facts.control_dt
 
     def make_system(self) -> System:
         """The system at the RL control step (0.1 s, 10 RK4 substeps)."""
-        return _systems.get(self.system, dt=CONTROL_DT, substeps=SUBSTEPS)
+        return _systems.get(self.system, dt=self.dt, substeps=SUBSTEPS)
 
     def starts(self, rng: np.random.Generator) -> np.ndarray:
         """Start states of the episodes, shape (n_episodes, n)."""
@@ -146,7 +151,7 @@ class Recipe:
         if self.start != "random":
             raise ValueError(f"start={self.start!r} must be one of {_STARTS}")
         box = [
-            (-np.pi, np.pi) if p is not None else DEFAULT_RANGES[system.name][name]
+            (-np.pi, np.pi) if p is not None else system.facts.ranges[name]
             for name, p in zip(system.state_names, system.periods, strict=True)
         ]
         lo, hi = np.array(box, dtype=float).T
@@ -174,7 +179,7 @@ class Recipe:
         )
         fb = "" if self.feedback is None else f", cart centring K={list(self.feedback[0])}"
         return (
-            f"{self.n_episodes} episodes × {self.n_steps} steps of {CONTROL_DT} s {start}; "
+            f"{self.n_episodes} episodes × {self.n_steps} steps of {self.dt} s {start}; "
             f"OU actions (std = limit, τ = {self.correlation_time:g} s) clipped to "
             f"±{self.max_action:g}{fb}; seed {self.seed}"
         )
@@ -287,14 +292,76 @@ def builtin_root() -> Path:
     return Path(__file__).resolve().parents[1] / "datasets"
 
 
-def _lookup(name: str) -> BuiltinDataset:
+def find_builtin(name: str) -> BuiltinDataset | None:
+    """The built-in dataset of a name, or None.
+
+    Parameters
+    ----------
+    name : str
+        Case-insensitive, ``double-pendulum`` for ``double_pendulum`` and a
+        trailing ``.npz`` accepted (``"Pendulum-Rest"``, ``"pendulum-rest.npz"``).
+
+    Returns
+    -------
+    BuiltinDataset or None
+    """
     key = str(name).strip().lower().replace("double-pendulum", "double_pendulum")
     key = key[:-4] if key.endswith(".npz") else key
-    if key not in BUILTIN:
+    return BUILTIN.get(key)
+
+
+def _lookup(name: str) -> BuiltinDataset:
+    entry = find_builtin(name)
+    if entry is None:
         raise ValueError(
             f"unknown built-in dataset {name!r}; available: {', '.join(builtin_names())}"
         )
-    return BUILTIN[key]
+    return entry
+
+
+def resolve_dataset(
+    spec: str | os.PathLike | TrajectoryDataset, *, name: str = "dataset", verify: bool = True
+) -> TrajectoryDataset:
+    """A dataset given as a file or a built-in name: the one rule everywhere one is accepted.
+
+    Parameters
+    ----------
+    spec : str, path-like or TrajectoryDataset
+        A dataset (returned as it is), an existing ``.npz``/``.csv`` file
+        (:meth:`TrajectoryDataset.load`), or a built-in name
+        (:func:`find_builtin`, loaded by :func:`load_builtin`). An existing
+        file wins over a built-in name.
+    name : str, default="dataset"
+        The argument's name in error messages.
+    verify : bool, default=True
+        Check a built-in file against its checksums (:func:`load_builtin`).
+
+    Returns
+    -------
+    TrajectoryDataset
+
+    Raises
+    ------
+    ValueError
+        If the spec is neither: ``no such file`` for a path (a ``.npz`` or
+        ``.csv`` suffix, or a folder separator), otherwise a message listing
+        the built-in names.
+    """
+    if isinstance(spec, TrajectoryDataset):
+        return spec
+    path = Path(spec)
+    if path.is_file():
+        return TrajectoryDataset.load(path)
+    entry = find_builtin(str(spec))
+    if entry is not None:
+        return load_builtin(entry.name, verify=verify)
+    text = str(spec)
+    if path.suffix in (".npz", ".csv") or os.sep in text or "/" in text:
+        raise ValueError(f"{name}={text!r}: no such file")
+    raise ValueError(
+        f"{name}={text!r} is neither a .npz/.csv file nor a built-in dataset "
+        f"({', '.join(builtin_names())})"
+    )
 
 
 def builtin_path(name: str, root: str | os.PathLike | None = None) -> Path:
@@ -550,148 +617,3 @@ def recipe_meta(name: str) -> dict:
     """Provenance stored in a built-in file: its name and recipe."""
     entry = _lookup(name)
     return {"name": entry.name, "recipe": asdict(entry.recipe)}
-
-
-# -- Minari -------------------------------------------------------------------------
-def _import_minari():
-    try:
-        import minari
-    except ImportError as exc:
-        raise ImportError(
-            "from_minari needs minari, an optional dependency of lyapest: "
-            "pip install 'lyapest[minari]'"
-        ) from exc
-    return minari
-
-
-def _flat(values, what: str) -> np.ndarray:
-    if isinstance(values, dict):
-        raise ValueError(
-            f"{what} are a dict space ({sorted(values)}); give info_key or flatten them first"
-        )
-    arr = np.asarray(values, dtype=float)
-    return arr.reshape(arr.shape[0], -1)
-
-
-def from_minari(
-    dataset_or_path,
-    *,
-    dt: float | None = None,
-    info_key: str | None = None,
-    periods: Sequence[float | None] | None = None,
-    state_names: Sequence[str] | None = None,
-    action_names: Sequence[str] | None = None,
-) -> TrajectoryDataset:
-    """Read a local Minari dataset (Farama's offline-RL format) into a TrajectoryDataset.
-
-    Each Minari episode holds ``N + 1`` observations and ``N`` actions; it
-    becomes one episode of ``N + 1`` samples whose last action is a copy of
-    the one before (a final sample has no successor, so its action is never
-    used). Needs the optional dependency ``minari`` (``pip install
-    'lyapest[minari]'``).
-
-    Parameters
-    ----------
-    dataset_or_path : minari.MinariDataset, str or path-like
-        A loaded dataset, a dataset id in the local Minari root
-        (``$MINARI_DATASETS_PATH``), or the folder of one (the folder that
-        holds ``data/`` or ``data/`` itself).
-    dt : float, optional
-        Time between samples. Default: ``dt`` of the dataset's environment
-        (``env.unwrapped.dt``, as gymnasium's classic-control environments
-        have), if it can be recovered.
-    info_key : str, optional
-        Take the states from ``infos[info_key]`` (recorded with
-        ``DataCollector(record_infos=True)``) instead of the observations:
-        the lyapest environments put the raw state, with its angles, in
-        ``info["state"]``, where the observation has ``(cos, sin)`` pairs.
-    periods, state_names, action_names : optional
-        As for :class:`TrajectoryDataset`; Minari does not record them.
-
-    Returns
-    -------
-    TrajectoryDataset
-
-    Raises
-    ------
-    ImportError
-        If minari is not installed (the message gives the install command).
-    ValueError
-        If the dataset cannot be found or read, its observations are not
-        flat arrays, or no ``dt`` is known.
-    """
-    minari = _import_minari()
-    ds = _open_minari(minari, dataset_or_path)
-    if dt is None:
-        dt = _minari_dt(ds)
-    dt = positive_float(dt, "dt")
-    states_list, actions_list = [], []
-    for episode in ds.iterate_episodes():
-        if info_key is None:
-            states = _flat(episode.observations, "observations")
-        else:
-            if info_key not in episode.infos:
-                raise ValueError(
-                    f"episode {episode.id} has no info {info_key!r} (infos: "
-                    f"{sorted(episode.infos)}); record with DataCollector(record_infos=True)"
-                )
-            states = _flat(episode.infos[info_key], f"infos[{info_key!r}]")
-        actions = _flat(episode.actions, "actions")
-        if states.shape[0] != actions.shape[0] + 1:
-            raise ValueError(
-                f"episode {episode.id} has {states.shape[0]} states and {actions.shape[0]} "
-                "actions; expected one state more than actions"
-            )
-        states_list.append(states)
-        actions_list.append(np.vstack([actions, actions[-1:]]))
-    if not states_list:
-        raise ValueError("the Minari dataset has no episodes")
-    return TrajectoryDataset.from_episodes(
-        states_list,
-        actions_list,
-        dt=dt,
-        state_names=state_names,
-        action_names=action_names,
-        periods=periods,
-    )
-
-
-def _open_minari(minari, dataset_or_path):
-    if hasattr(dataset_or_path, "iterate_episodes"):
-        return dataset_or_path
-    text = os.fspath(dataset_or_path)
-    path = Path(text)
-    if path.is_dir():
-        data = path if (path / "metadata.json").is_file() else path / "data"
-        try:
-            return minari.MinariDataset(str(data))
-        except Exception as exc:  # minari raises several types for a bad folder
-            raise ValueError(f"{text!r} is not a readable Minari dataset folder: {exc}") from None
-    try:
-        return minari.load_dataset(text)
-    except Exception as exc:
-        raise ValueError(
-            f"no local Minari dataset {text!r} (looked in $MINARI_DATASETS_PATH, "
-            f"default ~/.minari/datasets): {exc}"
-        ) from None
-
-
-def _minari_dt(ds) -> float:
-    try:
-        env = ds.recover_environment()
-    except Exception as exc:
-        raise ValueError(
-            f"the Minari dataset's environment cannot be rebuilt ({exc}); give dt"
-        ) from None
-    try:
-        # gymnasium's classic-control environments have ``dt``; the lyapest ones a system.
-        dt = getattr(env.unwrapped, "dt", None)
-        if dt is None:
-            dt = getattr(getattr(env.unwrapped, "system", None), "dt", None)
-    finally:
-        env.close()
-    if dt is None:
-        raise ValueError(
-            "the Minari dataset's environment has no dt (nor system.dt) attribute; give dt"
-        )
-    return float(dt)

@@ -23,7 +23,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from lyapest._cli_support import OneLineParser, UsageError, run_command
+from lyapest.cli_support import OneLineParser, UsageError, run_command
 
 __all__ = ["main", "build_parser"]
 
@@ -119,7 +119,7 @@ def _add_evaluate(sub) -> None:
 
 def _run_evaluate(args) -> int:
     from rl.algorithms import one_thread
-    from rl.evaluate import evaluate_run
+    from rl.runs import evaluate_run
 
     one_thread()
 
