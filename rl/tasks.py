@@ -203,9 +203,10 @@ def get(system: str | System) -> Task:
 # average for the pendulum (tests/rl/test_rewards.py); the double pendulum's
 # 31⁴ would cost minutes per refit, 15⁴ is a compromise. ``docs/rl.md`` lists
 # the interpolation errors (``benchmarks/bench_reward.py``).
-# Scripted references (energy pump, then PD or LQR near upright: ``SwingUp`` and
-# ``CartSwingUp`` in tests/rl/test_train.py) solve the pendulum and the
-# cart-pole from rest on all 5 test trajectories with these test errors.
+# Scripted references (energy pump, then LQR near upright: rl.controllers)
+# solve the pendulum and the cart-pole from rest on all 5 test trajectories
+# with these test errors (docs/results/reference_controllers.md: 1.068, 0.665;
+# tests/rl/test_controllers.py holds them); none solves the double pendulum.
 register(
     Task(
         "pendulum",

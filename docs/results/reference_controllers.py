@@ -19,10 +19,9 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-import rl.envs
-from lyapest import systems
 from rl.controllers import lqr_gain, reference_controller
 from rl.evaluate import evaluate_policy
+from rl.tasks import get as get_task
 
 CASES = [
     ("pendulum", {}),
@@ -44,7 +43,7 @@ def controller_table() -> list[str]:
         "| --- | --- | ---: | ---: | --- |",
     ]
     for name, options in CASES:
-        env = gym.make(rl.envs.ENV_IDS[name], **options)
+        env = gym.make(get_task(name).env_id, **options)
         result = evaluate_policy(reference_controller(env), name, env_kwargs=options)
         quarter = ", ".join(f"{v:.3f}" for v in result.last_quarter)
         rows.append(
@@ -56,7 +55,7 @@ def controller_table() -> list[str]:
 
 def basin_table() -> list[str]:
     """Markdown rows: fraction of starts near upright the saturated LQR holds."""
-    env = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped
+    env = gym.make(get_task("double_pendulum").env_id).unwrapped
     system = env.system
     upright = np.asarray(system.upright, dtype=float)
     gain = lqr_gain(system, upright, [10.0, 1.0, 10.0, 1.0])
@@ -84,7 +83,7 @@ def basin_table() -> list[str]:
 
 def least_gain() -> np.ndarray:
     """The LQR gain as the action cost grows: the gentlest stabilising linear feedback."""
-    system = systems.get("double_pendulum", dt=rl.envs.CONTROL_DT, substeps=rl.envs.SUBSTEPS)
+    system = get_task("double_pendulum").make_system()
     return lqr_gain(system, system.upright, [1.0, 1.0, 1.0, 1.0], r=1e6)[0]
 
 

@@ -4,15 +4,15 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import rl.envs
 from lyapest import systems
 from rl.controllers import decode_observations, lqr_gain, reference_controller
 from rl.evaluate import evaluate_policy
+from rl.tasks import get as get_task
 
 
 @pytest.mark.parametrize("name", ["pendulum", "cartpole", "double_pendulum"])
 def test_decode_inverts_the_environment_observation(name):
-    env = gym.make(rl.envs.ENV_IDS[name]).unwrapped
+    env = gym.make(get_task(name).env_id).unwrapped
     rng = np.random.default_rng(0)
     # Within every observation clip limit (the cart-pole's track is ±2.4 m).
     states = env.system.wrap(rng.uniform(-2.0, 2.0, size=(20, env.system.state_dim)))
@@ -41,7 +41,7 @@ def test_lqr_gain_stabilises_the_linearised_step_map():
     [("pendulum", 1.1), ("cartpole", 0.7)],
 )
 def test_reference_controller_swings_up_and_balances(name, max_error):
-    env = gym.make(rl.envs.ENV_IDS[name])
+    env = gym.make(get_task(name).env_id)
     result = evaluate_policy(reference_controller(env), name)
     assert result.success.sum() >= 4
     assert result.test_error < max_error

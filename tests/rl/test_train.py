@@ -7,15 +7,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import scipy.linalg
 
 pytest.importorskip("stable_baselines3")
 
+import gymnasium as gym  # noqa: E402
 from stable_baselines3 import SAC  # noqa: E402
 from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
-from lyapest import systems  # noqa: E402
+from rl.controllers import reference_controller  # noqa: E402
 from rl.evaluate import SUCCESS_THRESHOLD, evaluate_policy  # noqa: E402
+from rl.tasks import get as get_task  # noqa: E402
 from rl.train import RESULT_FILE, TrainConfig, checkpoint_paths, train  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
@@ -97,16 +98,9 @@ class Idle:
         return np.zeros((len(obs), 1)), None
 
 
-class SwingUp:
-    """Energy pump far from upright, PD near it: solves the pendulum in about 10 s."""
-
-    def predict(self, obs, deterministic=True):
-        cos, sin, vel = obs[:, 0], obs[:, 1], obs[:, 2]
-        err = np.mod(np.arctan2(sin, cos), 2 * np.pi) - np.pi
-        energy = 0.5 * vel**2 - 9.81 * cos  # upright at rest: 9.81
-        pump = np.where(energy < 9.81, np.sign(vel + 1e-9), 0.0)
-        a = np.where(np.abs(err) < 0.6, -(10 * err + 3 * vel), pump)
-        return np.clip(a, -1, 1)[:, None], None
+def reference(name):
+    """The scripted swing-up and LQR catch of a robot (rl.controllers)."""
+    return reference_controller(gym.make(get_task(name).env_id))
 
 
 def test_a_hanging_pendulum_has_test_error_pi_and_fails():
@@ -118,39 +112,16 @@ def test_a_hanging_pendulum_has_test_error_pi_and_fails():
 
 
 def test_a_swing_up_controller_succeeds_and_the_test_set_is_fixed():
-    result = evaluate_policy(SwingUp(), "pendulum")
+    result = evaluate_policy(reference("pendulum"), "pendulum")
     assert result.success.all() and np.all(result.last_quarter < 0.01)
     # Swinging up takes half the episode, so even this controller scores about 1 rad.
     assert 0.9 < result.test_error < 1.3
-    again = evaluate_policy(SwingUp(), "pendulum")
+    again = evaluate_policy(reference("pendulum"), "pendulum")
     np.testing.assert_array_equal(again.distances, result.distances)
 
 
-class CartSwingUp:
-    """Energy pump through the cart (Astrom-Furuta) with cart centring, LQR near upright."""
-
-    def __init__(self):
-        system = systems.get("cartpole", dt=0.1, substeps=10)
-        _, a, b = system.step_with_tangent(system.upright[None], [[0.0]], action_tangent=True)
-        a, b = a[0], b[0]
-        p = scipy.linalg.solve_discrete_are(a, b, np.diag([1.0, 1.0, 10.0, 1.0]), np.eye(1))
-        self.gain = np.linalg.solve(np.eye(1) + b.T @ p @ b, b.T @ p @ a)
-        self.system = system
-
-    def predict(self, obs, deterministic=True):
-        s = self.system
-        m, l, g = s.pole_mass, s.length, s.gravity
-        x, xd, cos, sin, td = obs.T
-        err = np.mod(np.arctan2(sin, cos), 2 * np.pi) - np.pi
-        energy = 0.5 * m * l**2 * td**2 + m * g * l * (1 - cos)  # upright at rest: 2 m g l
-        accel = 150.0 * (energy - 2 * m * g * l) * td * cos - 0.5 * x - 1.0 * xd
-        hold = -(np.stack([x, xd, err, td], axis=1) @ self.gain.T)[:, 0]
-        force = np.where(np.abs(err) < 0.5, hold, accel * (s.cart_mass + m))
-        return np.clip(force / 2.0, -1, 1)[:, None], None  # max_force 2 N
-
-
 def test_a_cartpole_swing_up_controller_succeeds():
-    result = evaluate_policy(CartSwingUp(), "cartpole")
+    result = evaluate_policy(reference("cartpole"), "cartpole")
     assert result.success.all() and np.all(result.last_quarter < 0.01)
     assert 0.5 < result.test_error < 0.8
 
