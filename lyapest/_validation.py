@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -76,4 +78,20 @@ def positive_float(value, name: str) -> float:
         raise ValueError(f"{name}={value!r} must be a positive number") from None
     if not np.isfinite(v) or v <= 0:
         raise ValueError(f"{name}={value!r} must be a finite positive number")
+    return v
+
+
+def log_base(value, name: str = "base") -> float | None:
+    """Check a logarithm base: ``None`` (natural log) or a finite positive number other than 1."""
+    if value is None:
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if not math.isfinite(v) or v <= 0 or v == 1:
+        raise ValueError(
+            f"{name}={value!r} must be a positive number other than 1 (2: bits), or None "
+            "for natural logarithms"
+        )
     return v

@@ -161,6 +161,8 @@ class TrajectoryDataset:
         if states.ndim != 2 or states.shape[1] == 0:
             raise ValueError(f"states must have shape (N, n), got {np.shape(states)}")
         n_samples, n = states.shape
+        if n_samples == 0:
+            raise ValueError("states is empty (0 samples): give at least 2 samples per episode")
         _check_finite(states, "states")
 
         if actions is None:
@@ -530,6 +532,8 @@ class TrajectoryDataset:
         """
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
+        if os.path.isdir(path):
+            raise ValueError(f"cannot load {path!r}: it is a folder, not a dataset file")
         if ext not in (".npz", ".csv"):
             raise ValueError(f"cannot load {path!r}: the extension must be .npz or .csv")
         if not os.path.isfile(path):
@@ -567,6 +571,14 @@ class TrajectoryDataset:
         periods = [None if np.isnan(p) else float(p) for p in fields["periods"]]
         names = fields.get("state_names")
         anames = fields.get("action_names")
+        n_named = max(fields["periods"].size, 0 if names is None else names.size)
+        if fields["states"].ndim == 1 and n_named != 1:
+            # Said here: the constructor would read a 1-D array as one coordinate
+            # and complain about the names instead.
+            raise ValueError(
+                f"'states' is 1-D (shape {fields['states'].shape}) but the file describes "
+                f"{n_named} coordinates; store states as an (N, {n_named}) array"
+            )
         return cls(
             fields["states"],
             fields["actions"] if fields["actions"].shape[1] else None,

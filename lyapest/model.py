@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lyapest._validation import as_actions, as_states, nonnegative_int, positive_int
+from lyapest._validation import as_actions, as_states, log_base, nonnegative_int, positive_int
 from lyapest.spectrum import LogStretch, accumulate_log_stretch, to_rate
 from lyapest.systems.base import System
 
@@ -35,6 +35,37 @@ def tangent_steps(
         yield jac
     if out is not None:
         out["state"] = x
+
+
+#: A state coordinate beyond this magnitude has escaped: one more step of a
+#: polynomial map (Hénon squares it) would overflow a double.
+ESCAPE_RADIUS = 1e100
+
+
+def _bounded_steps(
+    system: System, x: np.ndarray, u: np.ndarray, n_steps: int, out: dict, done: int
+) -> Iterator[np.ndarray]:
+    """:func:`tangent_steps` that stops with a clear error when the orbit escapes.
+
+    ``done`` steps were taken before this call (for the message). A trajectory
+    that runs off to infinity has no Lyapunov spectrum; without this check it
+    would give NaN after a flood of overflow warnings.
+    """
+    for k in range(n_steps):
+        with np.errstate(over="ignore", invalid="ignore"):
+            x_next, jac, _ = system._step(x, u, True, False)
+        escaped = ~(np.isfinite(x_next).all(axis=1) & (np.abs(x_next) < ESCAPE_RADIUS).all(axis=1))
+        if escaped.any() or not np.isfinite(jac).all():
+            row = int(np.flatnonzero(escaped)[0]) if escaped.any() else 0
+            raise ValueError(
+                f"the orbit of {system.name} from start state {row} escaped to infinity "
+                f"after {done + k + 1} steps (last bounded state "
+                f"{np.array2string(x[row], precision=4)}); start inside the attractor "
+                "or basin, e.g. at system.typical_state"
+            )
+        x = x_next
+        yield jac
+    out["state"] = x
 
 
 def model_spectrum(
@@ -84,6 +115,7 @@ def model_spectrum(
     x, single = as_states(states, system.state_dim)
     horizon = positive_int(horizon, "horizon")
     chunk_size = positive_int(chunk_size, "chunk_size")
+    base = log_base(base)
     u = as_actions(action, x.shape[0], system.action_dim)
     out = np.empty(x.shape)
     bar = _progress_bar(progress, x.shape[0])
@@ -189,12 +221,13 @@ def global_spectrum(
     n_steps = positive_int(n_steps, "n_steps")
     transient = nonnegative_int(transient, "transient")
     n_checkpoints = positive_int(n_checkpoints, "n_checkpoints")
+    base = log_base(base)
     u = as_actions(action, x.shape[0], system.action_dim)
 
     state: dict = {}
     frame = None
     if transient:
-        warm = accumulate_log_stretch(tangent_steps(system, x, u, transient, state))
+        warm = accumulate_log_stretch(_bounded_steps(system, x, u, transient, state, 0))
         x, frame = state["state"], warm.frame
 
     # Accumulate in blocks so the running estimate costs n_checkpoints arrays.
@@ -203,7 +236,7 @@ def global_spectrum(
     running = []
     for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
         block: LogStretch = accumulate_log_stretch(
-            tangent_steps(system, x, u, hi - lo, state), frame
+            _bounded_steps(system, x, u, hi - lo, state, transient + lo), frame
         )
         x, frame = state["state"], block.frame
         total += block.total

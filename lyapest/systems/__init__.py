@@ -7,6 +7,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from lyapest.systems.base import FlowSystem, MapSystem, System
 from lyapest.systems.cartpole import CartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
@@ -79,6 +81,13 @@ def get(name: str, **params) -> System:
     if key not in _REGISTRY:
         raise ValueError(f"unknown system {name!r}; available: {', '.join(available())}")
     cls = _REGISTRY[key]
+    valid = [f.name for f in dataclasses.fields(cls) if f.init] if dataclasses.is_dataclass(cls) else []
+    unknown = sorted(set(params) - set(valid))
+    if valid and unknown:
+        raise ValueError(
+            f"system {key!r} has no parameter {', '.join(map(repr, unknown))}; "
+            f"its parameters are {', '.join(valid)}"
+        )
     try:
         return cls(**params)
     except TypeError as exc:

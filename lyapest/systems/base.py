@@ -19,7 +19,9 @@ steps for a :class:`FlowSystem`, the map itself for a :class:`MapSystem`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+import numbers
+from dataclasses import dataclass, fields
 from typing import ClassVar
 
 import numpy as np
@@ -44,8 +46,28 @@ class System:
     action_names: ClassVar[tuple[str, ...]] = ()
     #: Period of each state coordinate, ``None`` where it is not periodic.
     state_periods: ClassVar[tuple[float | None, ...] | None] = None
+    #: Parameters that must be positive (masses, lengths, inertias); ``dt`` always is.
+    positive_params: ClassVar[tuple[str, ...]] = ()
 
     dt: float = 1.0
+
+    def __post_init__(self) -> None:
+        # Checked once at construction: a zero mass or a negative dt would
+        # otherwise surface as division warnings, NaN exponents or time running
+        # backwards deep inside a computation.
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, numbers.Real) and not math.isfinite(value):
+                raise ValueError(
+                    f"{type(self).__name__}: {f.name}={value!r} must be a finite number"
+                )
+        for name in ("dt", *self.positive_params):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or value <= 0:
+                raise ValueError(
+                    f"{type(self).__name__}: {name}={value!r} must be a positive number; "
+                    f"give {name} > 0"
+                )
 
     # -- description -------------------------------------------------------
     @property
@@ -194,6 +216,14 @@ class FlowSystem(System):
 
     is_flow: ClassVar[bool] = True
     substeps: int = 1
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        s = self.substeps
+        if isinstance(s, bool) or not isinstance(s, numbers.Integral) or s <= 0:
+            raise ValueError(
+                f"{type(self).__name__}: substeps={s!r} must be a positive whole number"
+            )
 
     def _step(self, x, u, tangent, action_tangent):
         h = self.dt / self.substeps

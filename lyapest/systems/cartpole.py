@@ -34,6 +34,7 @@ class CartPole(FlowSystem):
     state_names: ClassVar[tuple[str, ...]] = ("x", "x_dot", "theta", "theta_dot")
     action_names: ClassVar[tuple[str, ...]] = ("force",)
     state_periods: ClassVar[tuple] = (None, None, 2 * np.pi, None)
+    positive_params: ClassVar[tuple[str, ...]] = ("cart_mass", "pole_mass", "length")
 
     cart_mass: float = 1.0
     pole_mass: float = 0.1

@@ -36,6 +36,7 @@ class DoublePendulum(FlowSystem):
     state_names: ClassVar[tuple[str, ...]] = ("theta1", "theta1_dot", "theta2", "theta2_dot")
     action_names: ClassVar[tuple[str, ...]] = ("elbow_torque",)
     state_periods: ClassVar[tuple] = (2 * np.pi, None, 2 * np.pi, None)
+    positive_params: ClassVar[tuple[str, ...]] = ("m1", "m2", "l1", "lc1", "lc2", "i1", "i2")
 
     m1: float = 1.0
     m2: float = 1.0

@@ -48,6 +48,7 @@ class _Linear:
         return tuple(f"u{i}" for i in range(self.action_dim))
 
     def __post_init__(self):
+        super().__post_init__()
         a, b = _check_matrices(self.A, self.B)
         object.__setattr__(self, "A", a)
         object.__setattr__(self, "B", b)

@@ -33,6 +33,7 @@ class Pendulum(FlowSystem):
     state_names: ClassVar[tuple[str, ...]] = ("theta", "theta_dot")
     action_names: ClassVar[tuple[str, ...]] = ("torque",)
     state_periods: ClassVar[tuple] = (2 * np.pi, None)
+    positive_params: ClassVar[tuple[str, ...]] = ("mass", "length")
 
     mass: float = 1.0
     length: float = 1.0
