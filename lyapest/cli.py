@@ -208,6 +208,10 @@ def _run_spectrum(args: argparse.Namespace) -> int:
             x0 = [parse_number(v) for v in args.x0.split(",")]
         except ValueError as exc:
             raise UsageError(f"--x0: {exc}") from None
+    if args.plot is not None:
+        from lyapest._atomic import check_writable
+
+        check_writable(args.plot)
     start = time.perf_counter()
     result = global_spectrum(system, x0, args.steps, args.transient, base=args.base)
     elapsed = time.perf_counter() - start
@@ -345,7 +349,10 @@ def _default_chunk_size(n_states: int, workers: int) -> int:
 
 
 def _run_landscape(args: argparse.Namespace) -> int:
+    from lyapest._atomic import check_writable
+
     system = _make_system(args)
+    check_writable(args.out, folder=True)
     base_state = reference_state(system)
     at = _assignments(args.at, "--at")
     for name, value in at.items():
@@ -472,7 +479,7 @@ def _add_estimate(subparsers) -> None:
         help="polynomial order of the local maps (default: from the dimension)",
     )
     parser.add_argument("--base", type=_log_base, default=None, help="logarithm base (2: bits)")
-    parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (0)")
+    parser.add_argument("--seed", type=_nonnegative_int, default=0, help="bootstrap seed (0)")
     parser.add_argument(
         "--out",
         type=Path,
@@ -484,11 +491,19 @@ def _add_estimate(subparsers) -> None:
 
 
 def _run_estimate(args: argparse.Namespace) -> int:
-    from lyapest._atomic import atomic_path
+    from lyapest._atomic import atomic_path, check_writable
     from lyapest.dataset import TrajectoryDataset
     from lyapest.sample import SampleLyapunov
 
+    if args.out is not None:
+        check_writable(args.out)  # before the fit, which can take minutes
     dataset = TrajectoryDataset.load(args.data)
+    longest = int(dataset.steps_left().max())
+    if args.horizon > longest:
+        raise UsageError(
+            f"--horizon {args.horizon} is longer than every episode of {args.data} (the "
+            f"longest has {longest} steps); give --horizon {longest} or less"
+        )
     estimator = SampleLyapunov(
         n_neighbors=args.neighbors,
         horizon=args.horizon,
@@ -514,9 +529,10 @@ def _run_estimate(args: argparse.Namespace) -> int:
         print(f"warning: {result.degenerate_fraction:.1%} of the local fits were degenerate")
     if args.out is not None:
         along = estimator.spectra_along(dataset)
-        with atomic_path(args.out) as tmp:
+        # Through a file object: given a name, np.savez would append ".npz" to it.
+        with atomic_path(args.out) as tmp, open(tmp, "wb") as fh:
             np.savez(
-                tmp,
+                fh,
                 spectra=along.spectra,
                 valid=along.valid,
                 degenerate=along.degenerate,

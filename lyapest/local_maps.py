@@ -336,15 +336,6 @@ class LocalLinearMaps(BaseEstimator):
                 f"(order-{self.order} polynomial in {d} coordinates, intercept included); "
                 "increase n_neighbors."
             )
-        # Repeated states (a constant or stuck recording) make every local fit
-        # singular: refuse here rather than return -inf exponents.
-        n_distinct = np.unique(dataset.states, axis=0).shape[0]
-        if n_distinct < k:
-            raise ValueError(
-                f"the dataset has only {n_distinct} distinct state(s) among its "
-                f"{dataset.n_samples} samples, fewer than the n_neighbors={k} that each local "
-                "fit needs; the recording is constant or stuck: record data that move"
-            )
         tau = self.evolution_steps
         trans = dataset.transitions(tau) if dataset.steps_left().max() >= tau else None
         if trans is None or trans.index.size == 0:
@@ -356,6 +347,15 @@ class LocalLinearMaps(BaseEstimator):
             raise ValueError(
                 f"n_neighbors={k} exceeds the {trans.index.size} usable transitions in the "
                 "dataset; decrease n_neighbors or record more data."
+            )
+        # Repeated states (a constant or stuck recording) make every local fit
+        # singular: refuse here rather than return -inf exponents.
+        n_distinct = np.unique(dataset.states, axis=0).shape[0]
+        if n_distinct < k:
+            raise ValueError(
+                f"the dataset has only {n_distinct} distinct state(s) among its "
+                f"{dataset.n_samples} samples, fewer than the n_neighbors={k} that each local "
+                "fit needs; the recording is constant or stuck: record data that move"
             )
         periods = dataset.period_array
         features = np.hstack([trans.states, trans.actions])

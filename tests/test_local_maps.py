@@ -162,7 +162,10 @@ def test_diagnostics_flag_thin_data():
 
 
 def test_identical_neighbours_are_flagged_not_nan():
-    ds = TrajectoryDataset(np.ones((50, 2)), dt=1.0)
+    # A stuck stretch inside data that move: a wholly constant recording is
+    # refused at fit time (test_constant_data_is_refused_at_fit_with_the_count).
+    moving = 10.0 + np.arange(10)[:, None] * np.array([1.0, 2.0])
+    ds = TrajectoryDataset(np.vstack([np.ones((50, 2)), moving]), dt=1.0)
     maps = LocalLinearMaps(n_neighbors=5).fit(ds)
     with pytest.warns(RuntimeWarning, match="1 of 1 neighbourhoods are degenerate"):
         fit = maps.local_fit([1.0, 1.0])
@@ -171,6 +174,12 @@ def test_identical_neighbours_are_flagged_not_nan():
     strict = LocalLinearMaps(n_neighbors=5, on_degenerate="raise").fit(ds)
     with pytest.raises(ValueError, match="degenerate"):
         strict.jacobians([1.0, 1.0])
+
+
+def test_constant_data_is_refused_at_fit_with_the_count():
+    ds = TrajectoryDataset(np.ones((50, 2)), dt=1.0)
+    with pytest.raises(ValueError, match="only 1 distinct state.*50 samples.*n_neighbors=5"):
+        LocalLinearMaps(n_neighbors=5).fit(ds)
 
 
 def test_rank_deficient_neighbourhood_is_flagged():

@@ -242,9 +242,18 @@ def test_short_episodes_are_absent_not_nan(linear_case):
     assert along.horizon == 15 and along.dt == ds.dt
 
 
+def test_constant_data_is_refused_at_fit_with_the_count():
+    with pytest.raises(ValueError, match="only 1 distinct state.*50 samples"):
+        SampleLyapunov(horizon=5).fit(TrajectoryDataset(np.ones((50, 2)), dt=1.0))
+
+
 def test_degenerate_data_warn_once_and_never_give_nan():
-    ds = TrajectoryDataset(np.ones((50, 2)), dt=1.0)
-    with pytest.warns(RuntimeWarning, match="50 of 50 neighbourhoods are degenerate"):
+    # A stuck stretch, then motion along a line: every neighbourhood is
+    # degenerate (identical or rank-deficient points), yet the data move, so
+    # the fit is not refused outright as a constant recording is.
+    moving = 10.0 + np.arange(30)[:, None] * np.array([1.0, 2.0])
+    ds = TrajectoryDataset(np.vstack([np.ones((50, 2)), moving]), dt=1.0)
+    with pytest.warns(RuntimeWarning, match="80 of 80 neighbourhoods are degenerate"):
         est = SampleLyapunov(horizon=5).fit(ds)
     with pytest.warns(RuntimeWarning, match="1 of 1 neighbourhoods") as caught:
         lam = est.spectrum([1.0, 1.0])

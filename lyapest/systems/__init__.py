@@ -81,12 +81,16 @@ def get(name: str, **params) -> System:
     if key not in _REGISTRY:
         raise ValueError(f"unknown system {name!r}; available: {', '.join(available())}")
     cls = _REGISTRY[key]
-    valid = [f.name for f in dataclasses.fields(cls) if f.init] if dataclasses.is_dataclass(cls) else []
+    valid = (
+        [f.name for f in dataclasses.fields(cls) if f.init]
+        if dataclasses.is_dataclass(cls)
+        else []
+    )
     unknown = sorted(set(params) - set(valid))
     if valid and unknown:
         raise ValueError(
-            f"system {key!r} has no parameter {', '.join(map(repr, unknown))}; "
-            f"its parameters are {', '.join(valid)}"
+            f"bad parameters for system {key!r}: no parameter "
+            f"{', '.join(map(repr, unknown))}; its parameters are {', '.join(valid)}"
         )
     try:
         return cls(**params)
