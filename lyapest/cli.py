@@ -666,6 +666,8 @@ def _run_compare(args: argparse.Namespace) -> int:
     info: dict = {}
     kind = None
     path = Path(spec)
+    if path.is_dir():
+        raise UsageError(f"--dataset {spec!r} is a folder, not a .npz/.csv dataset file")
     if path.is_file():
         ds = TrajectoryDataset.load(path)
         info = {"name": path.stem, "path": str(path), "sha256": builtin.file_digest(path)}

@@ -269,11 +269,27 @@ def saved_models(run_dir: str | os.PathLike, which: str = "final"):
     config_file = run / "config.json"
     if not config_file.is_file():
         raise ValueError(f"{run} is not a training run: it has no config.json")
-    config = TrainConfig.from_dict(json.loads(config_file.read_text()))
+    config = TrainConfig.from_dict(_read_json(config_file))
     saved = checkpoint_paths(run)
     if not saved:
         raise ValueError(f"{run} has no checkpoint yet under {run / 'checkpoints'}")
+    if (run / "result.json").is_file():
+        _read_json(run / "result.json")  # a damaged record is refused, not passed over
     return config, _choose(run, saved, which)
+
+
+def _read_json(path: Path) -> dict:
+    """A run's JSON record; a truncated or corrupt one is a ``ValueError`` naming it."""
+    try:
+        value = json.loads(path.read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(
+            f"{path} is corrupt ({exc}); the run's record is damaged: train the run again "
+            "(suple train on an empty --run-dir) or restore the file"
+        ) from None
+    if not isinstance(value, dict):
+        raise ValueError(f"{path} is corrupt: it holds a {type(value).__name__}, not a record")
+    return value
 
 
 def _choose(run: Path, saved: dict[int, Path], which: str) -> dict[str, tuple[int, Path]]:
@@ -285,7 +301,7 @@ def _choose(run: Path, saved: dict[int, Path], which: str) -> dict[str, tuple[in
         result_file = run / "result.json"
         if not result_file.is_file():
             raise ValueError(f"{run} is not finished (no result.json): the best is not known yet")
-        best = json.loads(result_file.read_text())["best_by_train_reward"]
+        best = _read_json(result_file)["best_by_train_reward"]
         if best is not None:
             chosen["best_by_train_reward"] = (best["step"], run / best["path"])
     elif which != "final":

@@ -45,6 +45,7 @@ import json
 import math
 import multiprocessing
 import os
+import signal
 import threading
 import time
 import traceback
@@ -232,6 +233,8 @@ class SweepConfig:
         import yaml
 
         path = Path(path)
+        if path.is_dir():
+            raise ValueError(f"sweep config {path} is a folder; give its YAML file")
         if not path.is_file():
             raise ValueError(f"sweep config {path}: no such file")
         try:
@@ -334,13 +337,36 @@ class SweepReport:
         return not self.failed
 
 
+#: A pool worker's Ctrl-C state: whether a run is training now, whether Ctrl-C came.
+_WORKER = {"running": False, "interrupted": False}
+
+
+def _worker_sigint(signum, frame) -> None:
+    """SIGINT in a pool worker: stop the run in flight, and start no other.
+
+    Without this, the pool's worker would catch the run's KeyboardInterrupt,
+    report it and train the next run it had already been handed. A second
+    signal (Ctrl-C reaches the whole process group, then the sweep passes it
+    on) is ignored so that it cannot break the first one's clean-up; an idle
+    worker only records it, as an exception there would kill the worker.
+    """
+    if _WORKER["interrupted"]:
+        return
+    _WORKER["interrupted"] = True
+    if _WORKER["running"]:
+        raise KeyboardInterrupt
+
+
 def _exit_with_parent(parent_pid: int, period: float = 2.0) -> None:
     """Worker initializer: end this worker when the sweep process is gone.
 
     A sweep killed by a signal cannot shut its pool down, and a worker left
     behind would keep training into a run folder that the next sweep
     restarts; so each worker watches its parent and exits when it changes.
+    It also installs :func:`_worker_sigint`, so that Ctrl-C stops the sweep
+    within moments instead of after the runs the pool had queued.
     """
+    signal.signal(signal.SIGINT, _worker_sigint)
 
     def watch() -> None:
         while os.getppid() == parent_pid:
@@ -409,6 +435,7 @@ def run_sweep(
         )
     bar = tqdm(total=len(todo), unit="run", desc="sweep", disable=not progress)
     futures: dict[concurrent.futures.Future, str] = {}
+    interrupted = False
     try:
         futures = {executor.submit(run_one, c.to_dict()): str(c.path) for c in todo}
         for future in concurrent.futures.as_completed(futures):
@@ -424,6 +451,9 @@ def run_sweep(
                 finished.append(path)
                 bar.set_postfix_str(f"last: {path} test error {outcome['test_error']:.3f}")
             bar.update(1)
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:
         bar.close()
         # On Ctrl-C: drop the runs not started yet; a killed run restarts next time.
@@ -432,8 +462,26 @@ def run_sweep(
                 future.cancel()
             client.close()
         elif own_executor:
+            if interrupted:
+                _interrupt_workers(executor)
             executor.shutdown(wait=True, cancel_futures=True)
     return SweepReport(finished, skipped, failed)
+
+
+def _interrupt_workers(executor: concurrent.futures.Executor) -> None:
+    """Pass Ctrl-C on to a process pool's workers (it may have reached only the sweep).
+
+    The pool hands each worker its next run before the current one ends, and
+    cancelling futures cannot take those back; a worker that has seen SIGINT
+    returns them untrained (:func:`run_one`).
+    """
+    # ProcessPoolExecutor keeps its processes in a private mapping; with
+    # another executor there is nothing to signal here.
+    for process in dict(getattr(executor, "_processes", None) or {}).values():
+        try:
+            os.kill(process.pid, signal.SIGINT)
+        except (OSError, AttributeError, TypeError):
+            pass  # already gone
 
 
 def run_one(config: Mapping[str, Any]) -> dict[str, Any]:
@@ -455,13 +503,20 @@ def run_one(config: Mapping[str, Any]) -> dict[str, Any]:
     from rl.train import train
 
     run_dir = str(config.get("run_dir"))
+    if _WORKER["interrupted"]:
+        return {"run_dir": run_dir, "error": "not started: the sweep was interrupted"}
     try:
+        _WORKER["running"] = True
         # One BLAS thread too: landscapes and refits use LAPACK, and the
         # workers already fill the cores.
         with threadpool_limits(1):
             result = train(TrainConfig.from_dict(config))
+    except KeyboardInterrupt:
+        return {"run_dir": run_dir, "error": "interrupted (restarts on the next sweep)"}
     except Exception:
         return {"run_dir": run_dir, "error": traceback.format_exc()}
+    finally:
+        _WORKER["running"] = False
     return {
         "run_dir": run_dir,
         "test_error": result.test_error,

@@ -604,6 +604,8 @@ def _load_dataset(config: TrainConfig) -> TrajectoryDataset:
     """The configured dataset: a file, or a built-in name (default ``<system>-rest``)."""
     name = config.dataset or f"{config.system}-rest"
     if Path(name).suffix in (".npz", ".csv") or os.sep in name:
+        if Path(name).is_dir():
+            raise ValueError(f"dataset={name!r} is a folder, not a .npz/.csv dataset file")
         if not Path(name).is_file():
             raise ValueError(f"dataset={name!r}: no such file")
         return TrajectoryDataset.load(name)
