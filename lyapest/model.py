@@ -58,10 +58,10 @@ def _bounded_steps(
         if escaped.any() or not np.isfinite(jac).all():
             row = int(np.flatnonzero(escaped)[0]) if escaped.any() else 0
             raise ValueError(
-                f"the orbit of {system.name} from start state {row} escaped to infinity "
-                f"after {done + k + 1} steps (last bounded state "
-                f"{np.array2string(x[row], precision=4)}); start inside the attractor "
-                "or basin, e.g. at system.typical_state"
+                f"the orbit of {system.name} escaped to infinity after {done + k + 1} steps "
+                f"(trajectory {row} of x0, last bounded state "
+                f"{np.array2string(x[row], precision=4)}): no Lyapunov spectrum; start "
+                "inside the attractor's basin, e.g. at system.typical_state"
             )
         x = x_next
         yield jac

@@ -282,6 +282,13 @@ class TrainConfig:
                 f"learning_starts={self.learning_starts} must be at least one episode "
                 f"({rl.envs.EPISODE_STEPS} steps) for source='online': the first fit needs data"
             )
+        if self.total_steps <= self.learning_starts:
+            # SAC only collects data for its first learning_starts steps.
+            raise ValueError(
+                f"total_steps={self.total_steps} would train nothing: SAC starts learning "
+                f"after learning_starts={self.learning_starts} steps; give more steps or "
+                "a smaller learning_starts"
+            )
 
     @property
     def label(self) -> str:
