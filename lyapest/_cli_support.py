@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 
 __all__ = ["UsageError", "OneLineParser", "run_command"]
@@ -26,6 +27,20 @@ class OneLineParser(argparse.ArgumentParser):
 def _print_error(name: str, exc: BaseException) -> None:
     message = " ".join(str(exc).split())  # one line, whatever the message held
     print(f"{name}: error: {message}", file=sys.stderr)
+
+
+def _warning_printer(name: str):
+    """A ``warnings.showwarning`` that prints ``NAME: warning: ...`` as one line.
+
+    Python's own format shows the library's source path and code line, which
+    tell a command-line user nothing.
+    """
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = " ".join(str(message).split())
+        print(f"{name}: warning: {text}", file=sys.stderr if file is None else file)
+
+    return show
 
 
 def run_command(
@@ -59,7 +74,9 @@ def run_command(
     except SystemExit as exc:  # --help, --version, or a usage error already printed
         return exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 2
     try:
-        return int(args.run(args) or 0)
+        with warnings.catch_warnings():  # restores the usual format afterwards
+            warnings.showwarning = _warning_printer(name)
+            return int(args.run(args) or 0)
     except UsageError as exc:
         _print_error(name, exc)
         return 2

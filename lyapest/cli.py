@@ -197,7 +197,21 @@ def _add_spectrum(subparsers) -> None:
     parser.add_argument(
         "--plot", type=Path, default=None, metavar="FILE.png", help="save a convergence plot"
     )
+    _add_progress_argument(parser)
     parser.set_defaults(run=_run_spectrum)
+
+
+def _add_progress_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="show a progress bar on stderr (default: when stderr is a terminal)",
+    )
+
+
+def _progress(args: argparse.Namespace) -> bool:
+    return sys.stderr.isatty() if args.progress is None else args.progress
 
 
 def _run_spectrum(args: argparse.Namespace) -> int:
@@ -213,7 +227,9 @@ def _run_spectrum(args: argparse.Namespace) -> int:
 
         check_writable(args.plot)
     start = time.perf_counter()
-    result = global_spectrum(system, x0, args.steps, args.transient, base=args.base)
+    result = global_spectrum(
+        system, x0, args.steps, args.transient, base=args.base, progress=_progress(args)
+    )
     elapsed = time.perf_counter() - start
 
     reference = LITERATURE_SPECTRA.get(system.name) if _with_defaults(system) else None
@@ -487,6 +503,7 @@ def _add_estimate(subparsers) -> None:
         metavar="SPECTRA.npz",
         help="write the per-state truncated spectra here",
     )
+    _add_progress_argument(parser)
     parser.set_defaults(run=_run_estimate)
 
 
@@ -511,10 +528,23 @@ def _run_estimate(args: argparse.Namespace) -> int:
         base=args.base,
         random_state=args.seed,
     )
+    from tqdm.auto import tqdm
+
+    # Stages, not finer: the fit's chunks are internal to SampleLyapunov.
+    stages = tqdm(total=3 if args.out else 2, unit="stage", disable=not _progress(args))
+    stages.set_description(f"fitting local maps to {dataset.n_transitions} transitions")
     start = time.perf_counter()
     estimator.fit(dataset)
+    stages.update(1)
+    stages.set_description("global spectrum and bootstrap")
     result = estimator.global_spectrum()
+    stages.update(1)
     elapsed = time.perf_counter() - start
+    if args.out is not None:
+        stages.set_description("truncated spectra at every state")
+        along = estimator.spectra_along(dataset)
+        stages.update(1)
+    stages.close()  # before the results, which it would otherwise break up
     unit = "bits" if args.base == 2 else "nats" if args.base is None else f"log{args.base:g}"
     print(
         f"{args.data}: {dataset.n_samples} samples in {dataset.n_episodes} episodes, "
@@ -525,10 +555,7 @@ def _run_estimate(args: argparse.Namespace) -> int:
         zip(result.exponents, result.ci_low, result.ci_high, strict=True)
     ):
         print(f"lambda_{k + 1:<3}{value:12.5f}   [{lo:.5f}, {hi:.5f}]")
-    if result.degenerate_fraction > 0:
-        print(f"warning: {result.degenerate_fraction:.1%} of the local fits were degenerate")
     if args.out is not None:
-        along = estimator.spectra_along(dataset)
         # Through a file object: given a name, np.savez would append ".npz" to it.
         with atomic_path(args.out) as tmp, open(tmp, "wb") as fh:
             np.savez(

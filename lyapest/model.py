@@ -118,25 +118,26 @@ def model_spectrum(
     base = log_base(base)
     u = as_actions(action, x.shape[0], system.action_dim)
     out = np.empty(x.shape)
-    bar = _progress_bar(progress, x.shape[0])
+    update, close = _progress_bar(progress, x.shape[0])
     for start in range(0, x.shape[0], chunk_size):
         sl = slice(start, start + chunk_size)
         acc = accumulate_log_stretch(tangent_steps(system, x[sl], u[sl], horizon))
         out[sl] = to_rate(acc.total, horizon, system.dt, base)
-        if bar is not None:
-            bar(min(chunk_size, x.shape[0] - start))
+        update(min(chunk_size, x.shape[0] - start))
+    close()
     return out[0] if single else out
 
 
-def _progress_bar(progress, total):
+def _progress_bar(progress, total, unit="state", desc="spectra"):
+    """``(update, close)`` for a tqdm bar, a user callable, or nothing."""
     if callable(progress):
-        return progress
+        return progress, lambda: None
     if not progress:
-        return None
+        return (lambda n: None), lambda: None
     from tqdm.auto import tqdm
 
-    bar = tqdm(total=total, unit="state", desc="spectra")
-    return bar.update
+    bar = tqdm(total=total, unit=unit, desc=desc, unit_scale=True)
+    return bar.update, bar.close
 
 
 @dataclass(frozen=True)
@@ -181,6 +182,7 @@ def global_spectrum(
     action=None,
     base: float | None = None,
     n_checkpoints: int = 100,
+    progress: bool | Callable[[int], None] = False,
 ) -> GlobalSpectrum:
     """Long-run Lyapunov spectrum along trajectories from ``x0``.
 
@@ -201,6 +203,9 @@ def global_spectrum(
         Logarithm base.
     n_checkpoints : int, default=100
         Number of points in the running estimate.
+    progress : bool or callable, default=False
+        Show a tqdm bar over the steps (transient included), or call
+        ``progress(n_steps_done)`` after each block of steps.
 
     Returns
     -------
@@ -226,9 +231,11 @@ def global_spectrum(
 
     state: dict = {}
     frame = None
+    update, close = _progress_bar(progress, transient + n_steps, "step", system.name)
     if transient:
         warm = accumulate_log_stretch(_bounded_steps(system, x, u, transient, state, 0))
         x, frame = state["state"], warm.frame
+        update(transient)
 
     # Accumulate in blocks so the running estimate costs n_checkpoints arrays.
     bounds = np.unique(np.linspace(0, n_steps, n_checkpoints + 1).round().astype(int))
@@ -241,6 +248,8 @@ def global_spectrum(
         x, frame = state["state"], block.frame
         total += block.total
         running.append(to_rate(total.mean(0), hi, system.dt, base))
+        update(hi - lo)
+    close()
     per_traj = to_rate(total, n_steps, system.dt, base)
     n_traj = per_traj.shape[0]
     stderr = (

@@ -200,3 +200,41 @@ def test_the_battery_covers_every_row_of_the_issue():
     # 19 rows in issue 15's table; the suple rows (train on constant data,
     # corrupt result.json, a folder as sweep file) are in tests/rl.
     assert len(CLI_ROWS) + len(API_ROWS) >= 19
+
+
+# -- progress and warnings (issue 15, "also found") ------------------------------------
+def test_spectrum_shows_progress_unless_told_not_to(capsys):
+    argv = ["spectrum", "--system", "henon", "--steps", "3000", "--transient", "100"]
+    assert main([*argv, "--progress"]) == 0
+    err = capsys.readouterr().err
+    assert "henon" in err and "100%" in err and "3.10k/3.10k" in err
+    assert main([*argv, "--no-progress"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_estimate_shows_its_stages(files, capsys):
+    assert main(["estimate", str(files / "henon.npz"), "--progress"]) == 0
+    err = capsys.readouterr().err
+    assert "fitting local maps to 799 transitions" in err and "2/2" in err
+
+
+def test_global_spectrum_reports_every_step_to_a_callback():
+    done = []
+    global_spectrum(systems.get("henon"), n_steps=1000, transient=50, progress=done.append)
+    assert sum(done) == 1050 and len(done) == 101  # the transient, then 100 blocks
+
+
+def test_cli_warnings_are_one_line_without_source_paths(tmp_path, capsys):
+    import warnings
+
+    # Every neighbourhood degenerate (a stuck stretch, then motion on a line),
+    # yet the data move, so the fit goes on and warns.
+    moving = 10.0 + np.arange(30)[:, None] * np.array([1.0, 2.0])
+    TrajectoryDataset(np.vstack([np.ones((50, 2)), moving]), dt=1.0).save(tmp_path / "s.npz")
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")  # as outside pytest, where warnings are shown
+        assert main(["estimate", str(tmp_path / "s.npz"), "--horizon", "5"]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert any(ln.startswith("lyapest: warning: 80 of 80 neighbourhoods") for ln in lines)
+    assert all(ln.startswith("lyapest: warning: ") for ln in lines), lines
+    assert ".py" not in "".join(lines)
