@@ -414,11 +414,17 @@ def _run_landscape(args: argparse.Namespace) -> int:
         f"({horizon * system.dt:g} s), in {elapsed:.1f} s"
     )
     # Files first: the summary below must not be able to stop them (a closed pipe).
+    earlier = _existing_files(args.out)
     written = _write_landscapes(lands, args.out, full)
     _report_peaks(lands)
     for path in written:
-        print(f"wrote {path}")
+        print(f"wrote {path}{' (replaced an earlier one)' if path in earlier else ''}")
     return 0
+
+
+def _existing_files(folder: Path) -> set[Path]:
+    """Files already in an output folder, so that replacing one is said, not silent."""
+    return set(folder.iterdir()) if folder.is_dir() else set()
 
 
 def _report_peaks(lands: Sequence[Landscape]) -> None:
@@ -731,6 +737,9 @@ def _run_compare(args: argparse.Namespace) -> int:
         raise UsageError(f"--param: {exc}") from None
     if args.out is None:
         args.out = Path(f"compare-{info['name']}")
+    from lyapest._atomic import check_writable
+
+    check_writable(args.out, folder=True)  # before the comparison, which takes minutes
     progress = None if args.quiet else (lambda line: print(f"  {line}", file=sys.stderr))
     start = time.perf_counter()
     result = compare(
@@ -747,6 +756,7 @@ def _run_compare(args: argparse.Namespace) -> int:
         seed=args.seed,
         progress=progress,
     )
+    earlier = _existing_files(args.out)
     written = write_report(result, args.out, command=_compare_command(args, args.dataset or spec))
     m = result.metrics
     print(
@@ -758,7 +768,8 @@ def _run_compare(args: argparse.Namespace) -> int:
         status = "n/a" if target["passed"] is None else "met" if target["passed"] else "MISSED"
         print(f"  {status:6} {target['description']}")
     for path_written in written:
-        print(f"wrote {path_written}")
+        replaced = " (replaced an earlier one)" if Path(path_written) in earlier else ""
+        print(f"wrote {path_written}{replaced}")
     return 0
 
 

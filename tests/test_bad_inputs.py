@@ -112,6 +112,11 @@ CLI_ROWS = {
         1,
         "it is a file, not a folder",
     ),
+    "compare --out is a file": (
+        ["compare", "--system", "pendulum", "--quiet", "--out", "{d}/henon.npz"],
+        1,
+        "it is a file, not a folder",
+    ),
     "--seed -1": (["estimate", "{d}/henon.npz", "--seed", "-1"], 2, "argument --seed"),
 }
 if sys.platform == "linux":
@@ -238,3 +243,13 @@ def test_cli_warnings_are_one_line_without_source_paths(tmp_path, capsys):
     assert any(ln.startswith("lyapest: warning: 80 of 80 neighbourhoods") for ln in lines)
     assert all(ln.startswith("lyapest: warning: ") for ln in lines), lines
     assert ".py" not in "".join(lines)
+
+
+def test_landscape_says_when_it_replaces_earlier_outputs(tmp_path, capsys):
+    argv = ["landscape", "--system", "pendulum", "--grid", "5", "--horizon", "3"]
+    argv += ["--out", str(tmp_path)]
+    assert main(argv) == 0
+    assert "replaced" not in capsys.readouterr().out
+    assert main(argv) == 0
+    wrote = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("wrote ")]
+    assert len(wrote) == 3 and all(ln.endswith("(replaced an earlier one)") for ln in wrote)
