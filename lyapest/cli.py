@@ -123,13 +123,16 @@ def _assignments(text: str | None, what: str) -> dict[str, float]:
     return out
 
 
-def _add_system_arguments(parser: argparse.ArgumentParser) -> None:
+def _add_system_arguments(
+    parser: argparse.ArgumentParser, names: Sequence[str] | None = None
+) -> None:
+    """``--system`` (one of ``names``, default every registered system) and ``--param``."""
     parser.add_argument(
         "--system",
         required=True,
         type=_system_name,
         metavar="NAME",
-        help=f"one of: {', '.join(systems.available())}",
+        help=f"one of: {', '.join(names or systems.available())}",
     )
     parser.add_argument(
         "--param",
@@ -592,7 +595,7 @@ def _add_compare(subparsers) -> None:
             "report.md, a self-contained report.html and PNG figures into DIR."
         ),
     )
-    _add_system_arguments(parser)
+    _add_system_arguments(parser, ("pendulum", "cartpole", "double_pendulum"))
     parser.add_argument(
         "--dataset",
         default=None,

@@ -172,6 +172,11 @@ def _add_sweep(sub) -> None:
         "--rewards", nargs="+", metavar="LABEL", help="only these of the file's rewards"
     )
     p.add_argument("--seeds", nargs="+", type=int, metavar="N", help="only these of its seeds")
+    p.add_argument(
+        "--results-dir",
+        metavar="DIR",
+        help="train into this folder instead of the file's results_dir (e.g. a fresh one)",
+    )
     p.add_argument("--dry-run", action="store_true", help="list the runs and stop")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(run=_run_sweep)
@@ -188,6 +193,8 @@ def _run_sweep(args) -> int:
         if args.workers < 1:
             raise UsageError(f"--workers {args.workers} must be at least 1")
         sweep = dataclasses.replace(sweep, workers=args.workers)
+    if args.results_dir is not None:
+        sweep = dataclasses.replace(sweep, results_dir=args.results_dir)
     try:
         sweep = sweep.subset(rewards=args.rewards, seeds=args.seeds)
     except ValueError as exc:
@@ -207,6 +214,11 @@ def _run_sweep(args) -> int:
     )
     for path, message in report.failed.items():
         print(f"  failed: {path}: {message.strip().splitlines()[-1]}", file=sys.stderr)
+    if report.skipped and not report.finished and not report.failed:
+        print(
+            f"  every run is already finished in {sweep.results_dir}; to train them again, "
+            "give --results-dir with a fresh folder"
+        )
     return 0 if report.ok else 1
 
 
@@ -233,8 +245,12 @@ def _run_table(args) -> int:
     print(written["table"], end="")
     for path in written["files"]:
         print(f"wrote {path}")
-    for path in written["skipped"]:
-        print(f"not drawn (no checkpoint on this machine): {path}")
+    if written["skipped"]:
+        # One line, not one per run: on a clone no run has its checkpoints (they stay out of git).
+        print(
+            f"not drawn: {len(written['skipped'])} run(s) have no checkpoint on this machine "
+            f"(first: {written['skipped'][0]}); train them here to draw them"
+        )
     return 0
 
 

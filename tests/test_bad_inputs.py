@@ -253,3 +253,15 @@ def test_landscape_says_when_it_replaces_earlier_outputs(tmp_path, capsys):
     assert main(argv) == 0
     wrote = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("wrote ")]
     assert len(wrote) == 3 and all(ln.endswith("(replaced an earlier one)") for ln in wrote)
+
+
+def test_compare_help_lists_only_the_systems_it_accepts(capsys):
+    from lyapest.compare import ROBOTS
+
+    assert main(["compare", "--help"]) == 0
+    (line,) = [
+        ln
+        for ln in capsys.readouterr().out.splitlines()
+        if "--system NAME " in ln and "one of: " in ln
+    ]
+    assert line.split("one of: ")[1].split(", ") == list(ROBOTS)

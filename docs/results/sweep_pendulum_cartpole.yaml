@@ -6,7 +6,7 @@
 # Stop it at any time and run the same command again: finished runs are
 # skipped, unfinished ones restart. 36 runs of 100k steps, about 1.2 h on two
 # cores (sbx-sac, 8 batched environments), 10 min on 16.
-results_dir: docs/results/runs/pendulum_cartpole   # relative to the repository root; checkpoints stay out of git
+results_dir: docs/results/runs/pendulum_cartpole   # relative to the current folder: run from the repository root; checkpoints stay out of git
 systems: [pendulum, cartpole]
 rewards:
   - suple-model       # SuPLE from the model (exact tangent map)

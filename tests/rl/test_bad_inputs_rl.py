@@ -5,6 +5,7 @@ the phrase that says what is wrong, no traceback.
 """
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -84,3 +85,25 @@ def test_suple_bad_input_is_one_clear_line(row, files, capsys):
     assert "Traceback" not in err and ".tmp" not in err
     # Refused before a run folder was made.
     assert not (files / "run-const").exists() and not (files / "run-short").exists()
+
+
+COMMITTED = (
+    Path(__file__).resolve().parents[2] / "docs" / "results" / "sweep_pendulum_cartpole.yaml"
+)
+
+
+def test_a_sweep_reruns_into_a_fresh_folder_with_results_dir(tmp_path, capsys):
+    fresh = tmp_path / "fresh"
+    assert main(["sweep", str(COMMITTED), "--dry-run", "--results-dir", str(fresh)]) == 0
+    out = capsys.readouterr().out
+    assert f"todo  {fresh / 'pendulum'}" in out and "36 runs, 0 finished, 36 to train" in out
+
+
+@pytest.mark.skipif(
+    not (COMMITTED.parent / "runs" / "pendulum_cartpole").is_dir(), reason="committed runs absent"
+)
+def test_a_sweep_with_nothing_to_train_says_how_to_train_again(capsys, monkeypatch):
+    monkeypatch.chdir(COMMITTED.parents[2])  # results_dir is relative to the current folder
+    assert main(["sweep", str(COMMITTED), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "0 trained, 36 already finished" in out and "give --results-dir" in out
