@@ -52,11 +52,11 @@ def _bounded_steps(
     would give NaN after a flood of overflow warnings.
     """
     for k in range(n_steps):
-        with np.errstate(over="ignore", invalid="ignore"):
-            x_next, jac, _ = system._step(x, u, True, False)
-        escaped = ~(np.isfinite(x_next).all(axis=1) & (np.abs(x_next) < ESCAPE_RADIUS).all(axis=1))
-        if escaped.any() or not np.isfinite(jac).all():
-            row = int(np.flatnonzero(escaped)[0]) if escaped.any() else 0
+        x_next, jac, _ = system._step(x, u, True, False)
+        # One reduction per step (NaN fails the comparison too): cheap next to the step.
+        if not np.abs(x_next).max() < ESCAPE_RADIUS:
+            escaped = ~(np.abs(x_next) < ESCAPE_RADIUS).all(axis=1)
+            row = int(np.flatnonzero(escaped)[0])
             raise ValueError(
                 f"the orbit of {system.name} escaped to infinity after {done + k + 1} steps "
                 f"(trajectory {row} of x0, last bounded state "
