@@ -653,6 +653,7 @@ class _Progress(BaseCallback):
         self.config, self.evaluations = config, evaluations
         self.bar = None
         self._shown = 0
+        self._learning = False
 
     def _on_training_start(self) -> None:
         self.bar = tqdm(
@@ -665,6 +666,10 @@ class _Progress(BaseCallback):
 
     def _on_step(self) -> bool:
         self.bar.update(self.num_timesteps - self.bar.n)
+        if not self._learning and self.num_timesteps >= self.config.learning_starts:
+            self._learning = True
+            # The first updates compile (JAX) and warm up: say so, or the bar looks frozen.
+            self.bar.set_postfix_str("learning starts: first updates take a while", refresh=True)
         rows = self.evaluations.rows
         if len(rows) > self._shown:
             self._shown = len(rows)
