@@ -4,4 +4,4 @@ Kept only while files refactored on another branch still import it; new code
 imports :mod:`lyapest.atomic`.
 """
 
-from lyapest.atomic import atomic_path  # noqa: F401
+from lyapest.atomic import atomic_path, check_writable  # noqa: F401

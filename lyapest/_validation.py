@@ -4,4 +4,4 @@ Kept only while files refactored on another branch still import it; new code
 imports :mod:`lyapest.validation`.
 """
 
-from lyapest.validation import positive_int  # noqa: F401
+from lyapest.validation import as_actions, as_states, log_base, nonnegative_int, positive_int  # noqa: F401

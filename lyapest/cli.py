@@ -123,13 +123,16 @@ def _assignments(text: str | None, what: str) -> dict[str, float]:
     return out
 
 
-def _add_system_arguments(parser: argparse.ArgumentParser) -> None:
+def _add_system_arguments(
+    parser: argparse.ArgumentParser, names: Sequence[str] | None = None
+) -> None:
+    """``--system`` (one of ``names``, default every registered system) and ``--param``."""
     parser.add_argument(
         "--system",
         required=True,
         type=_system_name,
         metavar="NAME",
-        help=f"one of: {', '.join(systems.available())}",
+        help=f"one of: {', '.join(names or systems.available())}",
     )
     parser.add_argument(
         "--param",
@@ -197,7 +200,21 @@ def _add_spectrum(subparsers) -> None:
     parser.add_argument(
         "--plot", type=Path, default=None, metavar="FILE.png", help="save a convergence plot"
     )
+    _add_progress_argument(parser)
     parser.set_defaults(run=_run_spectrum)
+
+
+def _add_progress_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="show a progress bar on stderr (default: when stderr is a terminal)",
+    )
+
+
+def _progress(args: argparse.Namespace) -> bool:
+    return sys.stderr.isatty() if args.progress is None else args.progress
 
 
 def _run_spectrum(args: argparse.Namespace) -> int:
@@ -208,8 +225,14 @@ def _run_spectrum(args: argparse.Namespace) -> int:
             x0 = [parse_number(v) for v in args.x0.split(",")]
         except ValueError as exc:
             raise UsageError(f"--x0: {exc}") from None
+    if args.plot is not None:
+        from lyapest._atomic import check_writable
+
+        check_writable(args.plot)
     start = time.perf_counter()
-    result = global_spectrum(system, x0, args.steps, args.transient, base=args.base)
+    result = global_spectrum(
+        system, x0, args.steps, args.transient, base=args.base, progress=_progress(args)
+    )
     elapsed = time.perf_counter() - start
 
     reference = LITERATURE_SPECTRA.get(system.name) if _with_defaults(system) else None
@@ -345,7 +368,10 @@ def _default_chunk_size(n_states: int, workers: int) -> int:
 
 
 def _run_landscape(args: argparse.Namespace) -> int:
+    from lyapest._atomic import check_writable
+
     system = _make_system(args)
+    check_writable(args.out, folder=True)
     base_state = reference_state(system)
     at = _assignments(args.at, "--at")
     for name, value in at.items():
@@ -391,11 +417,17 @@ def _run_landscape(args: argparse.Namespace) -> int:
         f"({horizon * system.dt:g} s), in {elapsed:.1f} s"
     )
     # Files first: the summary below must not be able to stop them (a closed pipe).
+    earlier = _existing_files(args.out)
     written = _write_landscapes(lands, args.out, full)
     _report_peaks(lands)
     for path in written:
-        print(f"wrote {path}")
+        print(f"wrote {path}{' (replaced an earlier one)' if path in earlier else ''}")
     return 0
+
+
+def _existing_files(folder: Path) -> set[Path]:
+    """Files already in an output folder, so that replacing one is said, not silent."""
+    return set(folder.iterdir()) if folder.is_dir() else set()
 
 
 def _report_peaks(lands: Sequence[Landscape]) -> None:
@@ -472,7 +504,7 @@ def _add_estimate(subparsers) -> None:
         help="polynomial order of the local maps (default: from the dimension)",
     )
     parser.add_argument("--base", type=_log_base, default=None, help="logarithm base (2: bits)")
-    parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (0)")
+    parser.add_argument("--seed", type=_nonnegative_int, default=0, help="bootstrap seed (0)")
     parser.add_argument(
         "--out",
         type=Path,
@@ -480,15 +512,24 @@ def _add_estimate(subparsers) -> None:
         metavar="SPECTRA.npz",
         help="write the per-state truncated spectra here",
     )
+    _add_progress_argument(parser)
     parser.set_defaults(run=_run_estimate)
 
 
 def _run_estimate(args: argparse.Namespace) -> int:
-    from lyapest._atomic import atomic_path
+    from lyapest._atomic import atomic_path, check_writable
     from lyapest.dataset import TrajectoryDataset
     from lyapest.sample import SampleLyapunov
 
+    if args.out is not None:
+        check_writable(args.out)  # before the fit, which can take minutes
     dataset = TrajectoryDataset.load(args.data)
+    longest = int(dataset.steps_left().max())
+    if args.horizon > longest:
+        raise UsageError(
+            f"--horizon {args.horizon} is longer than every episode of {args.data} (the "
+            f"longest has {longest} steps); give --horizon {longest} or less"
+        )
     estimator = SampleLyapunov(
         n_neighbors=args.neighbors,
         horizon=args.horizon,
@@ -496,10 +537,23 @@ def _run_estimate(args: argparse.Namespace) -> int:
         base=args.base,
         random_state=args.seed,
     )
+    from tqdm.auto import tqdm
+
+    # Stages, not finer: the fit's chunks are internal to SampleLyapunov.
+    stages = tqdm(total=3 if args.out else 2, unit="stage", disable=not _progress(args))
+    stages.set_description(f"fitting local maps to {dataset.n_transitions} transitions")
     start = time.perf_counter()
     estimator.fit(dataset)
+    stages.update(1)
+    stages.set_description("global spectrum and bootstrap")
     result = estimator.global_spectrum()
+    stages.update(1)
     elapsed = time.perf_counter() - start
+    if args.out is not None:
+        stages.set_description("truncated spectra at every state")
+        along = estimator.spectra_along(dataset)
+        stages.update(1)
+    stages.close()  # before the results, which it would otherwise break up
     unit = "bits" if args.base == 2 else "nats" if args.base is None else f"log{args.base:g}"
     print(
         f"{args.data}: {dataset.n_samples} samples in {dataset.n_episodes} episodes, "
@@ -510,13 +564,11 @@ def _run_estimate(args: argparse.Namespace) -> int:
         zip(result.exponents, result.ci_low, result.ci_high, strict=True)
     ):
         print(f"lambda_{k + 1:<3}{value:12.5f}   [{lo:.5f}, {hi:.5f}]")
-    if result.degenerate_fraction > 0:
-        print(f"warning: {result.degenerate_fraction:.1%} of the local fits were degenerate")
     if args.out is not None:
-        along = estimator.spectra_along(dataset)
-        with atomic_path(args.out) as tmp:
+        # Through a file object: given a name, np.savez would append ".npz" to it.
+        with atomic_path(args.out) as tmp, open(tmp, "wb") as fh:
             np.savez(
-                tmp,
+                fh,
                 spectra=along.spectra,
                 valid=along.valid,
                 degenerate=along.degenerate,
@@ -543,7 +595,7 @@ def _add_compare(subparsers) -> None:
             "report.md, a self-contained report.html and PNG figures into DIR."
         ),
     )
-    _add_system_arguments(parser)
+    _add_system_arguments(parser, ("pendulum", "cartpole", "double_pendulum"))
     parser.add_argument(
         "--dataset",
         default=None,
@@ -650,6 +702,8 @@ def _run_compare(args: argparse.Namespace) -> int:
     info: dict = {}
     kind = None
     path = Path(spec)
+    if path.is_dir():
+        raise UsageError(f"--dataset {spec!r} is a folder, not a .npz/.csv dataset file")
     if path.is_file():
         ds = TrajectoryDataset.load(path)
         info = {"name": path.stem, "path": str(path), "sha256": builtin.file_digest(path)}
@@ -686,6 +740,9 @@ def _run_compare(args: argparse.Namespace) -> int:
         raise UsageError(f"--param: {exc}") from None
     if args.out is None:
         args.out = Path(f"compare-{info['name']}")
+    from lyapest._atomic import check_writable
+
+    check_writable(args.out, folder=True)  # before the comparison, which takes minutes
     progress = None if args.quiet else (lambda line: print(f"  {line}", file=sys.stderr))
     start = time.perf_counter()
     result = compare(
@@ -702,6 +759,7 @@ def _run_compare(args: argparse.Namespace) -> int:
         seed=args.seed,
         progress=progress,
     )
+    earlier = _existing_files(args.out)
     written = write_report(result, args.out, command=_compare_command(args, args.dataset or spec))
     m = result.metrics
     print(
@@ -713,7 +771,8 @@ def _run_compare(args: argparse.Namespace) -> int:
         status = "n/a" if target["passed"] is None else "met" if target["passed"] else "MISSED"
         print(f"  {status:6} {target['description']}")
     for path_written in written:
-        print(f"wrote {path_written}")
+        replaced = " (replaced an earlier one)" if Path(path_written) in earlier else ""
+        print(f"wrote {path_written}{replaced}")
     return 0
 
 

@@ -356,6 +356,8 @@ def resolve_dataset(
     if entry is not None:
         return load_builtin(entry.name, verify=verify)
     text = str(spec)
+    if path.is_dir():
+        raise ValueError(f"{name}={text!r} is a folder, not a .npz/.csv dataset file")
     if path.suffix in (".npz", ".csv") or os.sep in text or "/" in text:
         raise ValueError(f"{name}={text!r}: no such file")
     raise ValueError(

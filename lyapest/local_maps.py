@@ -335,6 +335,15 @@ class LocalLinearMaps(BaseEstimator):
                 f"n_neighbors={k} exceeds the {trans.index.size} usable transitions in the "
                 "dataset; decrease n_neighbors or record more data."
             )
+        # Repeated states (a constant or stuck recording) make every local fit
+        # singular: refuse here rather than return -inf exponents.
+        n_distinct = np.unique(dataset.states, axis=0).shape[0]
+        if n_distinct < k:
+            raise ValueError(
+                f"the dataset has only {n_distinct} distinct state(s) among its "
+                f"{dataset.n_samples} samples, fewer than the n_neighbors={k} that each local "
+                "fit needs; the recording is constant or stuck: record data that move"
+            )
         periods = dataset.period_array
         features = np.hstack([trans.states, trans.actions])
         if isinstance(self.scale, str):

@@ -9,7 +9,7 @@ import numpy as np
 
 from lyapest.spectrum import LogStretch, accumulate_log_stretch, to_rate
 from lyapest.systems.base import System
-from lyapest.validation import as_actions, as_states, nonnegative_int, positive_int
+from lyapest.validation import as_actions, as_states, log_base, nonnegative_int, positive_int
 
 __all__ = ["model_spectrum", "global_spectrum", "GlobalSpectrum", "tangent_steps"]
 
@@ -35,6 +35,37 @@ def tangent_steps(
         yield jac
     if out is not None:
         out["state"] = x
+
+
+#: A state coordinate beyond this magnitude has escaped: one more step of a
+#: polynomial map (Hénon squares it) would overflow a double.
+ESCAPE_RADIUS = 1e100
+
+
+def _bounded_steps(
+    system: System, x: np.ndarray, u: np.ndarray, n_steps: int, out: dict, done: int
+) -> Iterator[np.ndarray]:
+    """:func:`tangent_steps` that stops with a clear error when the orbit escapes.
+
+    ``done`` steps were taken before this call (for the message). A trajectory
+    that runs off to infinity has no Lyapunov spectrum; without this check it
+    would give NaN after a flood of overflow warnings.
+    """
+    for k in range(n_steps):
+        x_next, jac, _ = system._step(x, u, True, False)
+        # One reduction per step (NaN fails the comparison too): cheap next to the step.
+        if not np.abs(x_next).max() < ESCAPE_RADIUS:
+            escaped = ~(np.abs(x_next) < ESCAPE_RADIUS).all(axis=1)
+            row = int(np.flatnonzero(escaped)[0])
+            raise ValueError(
+                f"the orbit of {system.name} escaped to infinity after {done + k + 1} steps "
+                f"(trajectory {row} of x0, last bounded state "
+                f"{np.array2string(x[row], precision=4)}): no Lyapunov spectrum; start "
+                "inside the attractor's basin, e.g. at system.typical_state"
+            )
+        x = x_next
+        yield jac
+    out["state"] = x
 
 
 def model_spectrum(
@@ -84,27 +115,29 @@ def model_spectrum(
     x, single = as_states(states, system.state_dim)
     horizon = positive_int(horizon, "horizon")
     chunk_size = positive_int(chunk_size, "chunk_size")
+    base = log_base(base)
     u = as_actions(action, x.shape[0], system.action_dim)
     out = np.empty(x.shape)
-    bar = _progress_bar(progress, x.shape[0])
+    update, close = _progress_bar(progress, x.shape[0])
     for start in range(0, x.shape[0], chunk_size):
         sl = slice(start, start + chunk_size)
         acc = accumulate_log_stretch(tangent_steps(system, x[sl], u[sl], horizon))
         out[sl] = to_rate(acc.total, horizon, system.dt, base)
-        if bar is not None:
-            bar(min(chunk_size, x.shape[0] - start))
+        update(min(chunk_size, x.shape[0] - start))
+    close()
     return out[0] if single else out
 
 
-def _progress_bar(progress, total):
+def _progress_bar(progress, total, unit="state", desc="spectra"):
+    """``(update, close)`` for a tqdm bar, a user callable, or nothing."""
     if callable(progress):
-        return progress
+        return progress, lambda: None
     if not progress:
-        return None
+        return (lambda n: None), lambda: None
     from tqdm.auto import tqdm
 
-    bar = tqdm(total=total, unit="state", desc="spectra")
-    return bar.update
+    bar = tqdm(total=total, unit=unit, desc=desc, unit_scale=True)
+    return bar.update, bar.close
 
 
 @dataclass(frozen=True)
@@ -149,6 +182,7 @@ def global_spectrum(
     action=None,
     base: float | None = None,
     n_checkpoints: int = 100,
+    progress: bool | Callable[[int], None] = False,
 ) -> GlobalSpectrum:
     """Long-run Lyapunov spectrum along trajectories from ``x0``.
 
@@ -169,6 +203,9 @@ def global_spectrum(
         Logarithm base.
     n_checkpoints : int, default=100
         Number of points in the running estimate.
+    progress : bool or callable, default=False
+        Show a tqdm bar over the steps (transient included), or call
+        ``progress(n_steps_done)`` after each block of steps.
 
     Returns
     -------
@@ -189,13 +226,16 @@ def global_spectrum(
     n_steps = positive_int(n_steps, "n_steps")
     transient = nonnegative_int(transient, "transient")
     n_checkpoints = positive_int(n_checkpoints, "n_checkpoints")
+    base = log_base(base)
     u = as_actions(action, x.shape[0], system.action_dim)
 
     state: dict = {}
     frame = None
+    update, close = _progress_bar(progress, transient + n_steps, "step", system.name)
     if transient:
-        warm = accumulate_log_stretch(tangent_steps(system, x, u, transient, state))
+        warm = accumulate_log_stretch(_bounded_steps(system, x, u, transient, state, 0))
         x, frame = state["state"], warm.frame
+        update(transient)
 
     # Accumulate in blocks so the running estimate costs n_checkpoints arrays.
     bounds = np.unique(np.linspace(0, n_steps, n_checkpoints + 1).round().astype(int))
@@ -203,11 +243,13 @@ def global_spectrum(
     running = []
     for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
         block: LogStretch = accumulate_log_stretch(
-            tangent_steps(system, x, u, hi - lo, state), frame
+            _bounded_steps(system, x, u, hi - lo, state, transient + lo), frame
         )
         x, frame = state["state"], block.frame
         total += block.total
         running.append(to_rate(total.mean(0), hi, system.dt, base))
+        update(hi - lo)
+    close()
     per_traj = to_rate(total, n_steps, system.dt, base)
     n_traj = per_traj.shape[0]
     stderr = (

@@ -34,6 +34,7 @@ __all__ = [
     "positive_int",
     "nonnegative_int",
     "positive_float",
+    "log_base",
 ]
 
 
@@ -248,3 +249,19 @@ def validate_params(params: Mapping[str, Any], checks: Mapping[str, Callable]) -
     for name, check in checks.items():
         if name in params:
             check(params[name], name)
+
+
+def log_base(value, name: str = "base") -> float | None:
+    """Check a logarithm base: ``None`` (natural log) or a finite positive number other than 1."""
+    if value is None:
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if not math.isfinite(v) or v <= 0 or v == 1:
+        raise ValueError(
+            f"{name}={value!r} must be a positive number other than 1 (2: bits), or None "
+            "for natural logarithms"
+        )
+    return v

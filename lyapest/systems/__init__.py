@@ -7,6 +7,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from lyapest.systems.base import FlowSystem, MapSystem, System, SystemFacts
 from lyapest.systems.cartpole import CartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
@@ -80,6 +82,17 @@ def get(name: str, **params) -> System:
     if key not in _REGISTRY:
         raise ValueError(f"unknown system {name!r}; available: {', '.join(available())}")
     cls = _REGISTRY[key]
+    valid = (
+        [f.name for f in dataclasses.fields(cls) if f.init]
+        if dataclasses.is_dataclass(cls)
+        else []
+    )
+    unknown = sorted(set(params) - set(valid))
+    if valid and unknown:
+        raise ValueError(
+            f"bad parameters for system {key!r}: no parameter "
+            f"{', '.join(map(repr, unknown))}; its parameters are {', '.join(valid)}"
+        )
     try:
         return cls(**params)
     except TypeError as exc:

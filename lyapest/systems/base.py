@@ -27,8 +27,9 @@ control step) live beside the equations in the class attribute ``facts``, a
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import ClassVar
 
@@ -149,8 +150,28 @@ class System:
     state_periods: ClassVar[tuple[float | None, ...] | None] = None
     #: What the landscapes, reports and RL tasks need to know beyond the equations.
     facts: ClassVar[SystemFacts] = SystemFacts()
+    #: Parameters that must be positive (masses, lengths, inertias); ``dt`` always is.
+    positive_params: ClassVar[tuple[str, ...]] = ()
 
     dt: float = 1.0
+
+    def __post_init__(self) -> None:
+        # Checked once at construction: a zero mass or a negative dt would
+        # otherwise surface as division warnings, NaN exponents or time running
+        # backwards deep inside a computation.
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, numbers.Real) and not math.isfinite(value):
+                raise ValueError(
+                    f"{type(self).__name__}: {f.name}={value!r} must be a finite number"
+                )
+        for name in ("dt", *self.positive_params):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or value <= 0:
+                raise ValueError(
+                    f"{type(self).__name__}: {name}={value!r} must be a positive number; "
+                    f"give {name} > 0"
+                )
 
     # -- description -------------------------------------------------------
     @property
@@ -374,6 +395,14 @@ class FlowSystem(System):
 
     is_flow: ClassVar[bool] = True
     substeps: int = 1
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        s = self.substeps
+        if isinstance(s, bool) or not isinstance(s, numbers.Integral) or s <= 0:
+            raise ValueError(
+                f"{type(self).__name__}: substeps={s!r} must be a positive whole number"
+            )
 
     def _step(self, x, u, tangent, action_tangent):
         h = self.dt / self.substeps

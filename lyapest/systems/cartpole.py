@@ -50,6 +50,7 @@ class CartPole(FlowSystem):
         spearman_target=0.85,
         upright_tolerance=0.2,
     )
+    positive_params: ClassVar[tuple[str, ...]] = ("cart_mass", "pole_mass", "length")
 
     cart_mass: float = 1.0
     pole_mass: float = 0.1

@@ -58,6 +58,7 @@ class DoublePendulum(FlowSystem):
         spearman_target=0.9,
         upright_tolerance=0.4,
     )
+    positive_params: ClassVar[tuple[str, ...]] = ("m1", "m2", "l1", "lc1", "lc2", "i1", "i2")
 
     m1: float = 1.0
     m2: float = 1.0

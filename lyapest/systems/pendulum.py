@@ -48,6 +48,7 @@ class Pendulum(FlowSystem):
         spearman_target=0.95,
         upright_tolerance=0.2,
     )
+    positive_params: ClassVar[tuple[str, ...]] = ("mass", "length")
 
     mass: float = 1.0
     length: float = 1.0
