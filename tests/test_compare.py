@@ -17,6 +17,7 @@ from lyapest import compare as cmp
 from lyapest.cli import main
 from lyapest.compare import (
     Coverage,
+    PlaneComparison,
     compare,
     distance_to_upright,
     energy_ratio,
@@ -24,11 +25,14 @@ from lyapest.compare import (
     predict_with_diagnostics,
     write_report,
 )
+from lyapest.compare import metrics as cmp_metrics
+from lyapest.compare import report as cmp_report
 from lyapest.datasets import record_exploration
 from lyapest.landscape import compute_landscape
+from lyapest.plotting.reports import FIGURES as FIGURE_FILES
 
 PEND = systems.get("pendulum", dt=0.1, substeps=10)
-FIGURES = sorted(cmp._FIGURES.values())
+FIGURES = sorted(FIGURE_FILES.values())
 
 
 def _random_pendulum(n_episodes=60, n_steps=60, seed=0):
@@ -166,8 +170,8 @@ def test_rest_start_data_do_not_cover_upright():
 
 def test_grid_cells_wrap_on_a_full_period():
     land = compute_landscape(PEND, 5, 2, vary=("theta", "theta_dot"))
-    assert cmp._grid_cells(land, PEND, (0, 2), (4, 2)) == 0  # theta = 0 and 2 pi
-    assert cmp._grid_cells(land, PEND, (0, 0), (3, 4)) == 4  # theta_dot does not wrap
+    assert cmp_metrics._grid_cells(land, PEND, (0, 2), (4, 2)) == 0  # theta = 0 and 2 pi
+    assert cmp_metrics._grid_cells(land, PEND, (0, 0), (3, 4)) == 4  # theta_dot does not wrap
 
 
 def test_argmax_distance_counts_mirror_images_of_the_model_maximum():
@@ -179,8 +183,8 @@ def test_argmax_distance_counts_mirror_images_of_the_model_maximum():
     sample_spectra[6, 6, 0] = 4.0  # one cell from the second tie, far from the first
     sample = dataclasses.replace(land, spectra=sample_spectra)
     ones = np.ones(land.shape)
-    pc = cmp.PlaneComparison(model, sample, ones > 0, ones, ones, ones, ones < 0)
-    c = cmp._analyse_plane(pc, PEND)["covered"]
+    pc = PlaneComparison(model, sample, ones > 0, ones, ones, ones, ones < 0)
+    c = cmp_metrics._analyse_plane(pc, PEND)["covered"]
     assert c["model_argmax_ties"] == 2 and c["distance_cells"] == 1
     assert c["model_shortfall"] == pytest.approx(1.0)  # the model is 0 at the sample's max
 
@@ -220,8 +224,8 @@ def test_a_failure_while_rendering_writes_nothing(result, tmp_path, monkeypatch)
     def boom(*_):
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr(cmp, "render_figures", lambda _: dict.fromkeys(FIGURES, b"png"))
-    monkeypatch.setattr(cmp, "render_html", boom)
+    monkeypatch.setattr(cmp_report, "render_figures", lambda _: dict.fromkeys(FIGURES, b"png"))
+    monkeypatch.setattr(cmp_report, "render_html", boom)
     (tmp_path / "keep.txt").write_text("mine")
     with pytest.raises(RuntimeError):
         write_report(result, tmp_path)
