@@ -637,11 +637,12 @@ def _compare_command(args: argparse.Namespace, dataset: str) -> str:
 
 def _run_compare(args: argparse.Namespace) -> int:
     from lyapest import datasets as builtin
-    from lyapest.compare import ROBOTS, compare, write_report
+    from lyapest.compare import compare, robot_names, write_report
     from lyapest.dataset import TrajectoryDataset
 
-    if args.system not in ROBOTS:
-        raise UsageError(f"--system: compare supports {', '.join(ROBOTS)}, not {args.system!r}")
+    robots = robot_names()
+    if args.system not in robots:
+        raise UsageError(f"--system: compare supports {', '.join(robots)}, not {args.system!r}")
     sizes = _fractions(args.sizes, "--sizes")
     factors = _fractions(args.neighbor_factors, "--neighbor-factors")
     if sizes is not None and any(v > 1 for v in sizes):

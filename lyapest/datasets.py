@@ -50,7 +50,6 @@ from lyapest import systems as _systems
 from lyapest._atomic import atomic_path
 from lyapest._validation import as_states, positive_float, positive_int
 from lyapest.dataset import FORMAT_VERSION, TrajectoryDataset
-from lyapest.landscape import DEFAULT_RANGES
 from lyapest.systems.base import System
 
 __all__ = [
@@ -146,7 +145,7 @@ class Recipe:
         if self.start != "random":
             raise ValueError(f"start={self.start!r} must be one of {_STARTS}")
         box = [
-            (-np.pi, np.pi) if p is not None else DEFAULT_RANGES[system.name][name]
+            (-np.pi, np.pi) if p is not None else system.facts.ranges[name]
             for name, p in zip(system.state_names, system.periods, strict=True)
         ]
         lo, hi = np.array(box, dtype=float).T

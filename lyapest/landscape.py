@@ -1,34 +1,23 @@
-r"""Landscapes: model-based truncated spectra, SuPLE and MaxLE over grids of states.
+r"""Landscapes: truncated spectra, SuPLE and MaxLE over grids of states, from any estimator.
 
-A landscape is the truncated spectrum ``Λ(s)`` (:func:`lyapest.model_spectrum`)
-evaluated at every state of a rectangular grid, with the coordinates that do
-not vary held at a base state (by default the system's upright equilibrium).
-For the pendulum this is the paper's θ–θ̇ picture; for a 4-D system the six
-pairwise planes through upright are its Figure 3 [1]_.
+A landscape is the truncated spectrum ``Λ(s)`` evaluated at every state of a
+rectangular grid, with the coordinates that do not vary held at a base state
+(by default the system's upright equilibrium). For the pendulum this is the
+paper's θ–θ̇ picture; for a 4-D system the six pairwise planes through
+upright are its Figure 3 [1]_.
 
-Grids
------
-A grid gives every state coordinate an axis; :func:`parse_grid` reads them
-from a short text spec, as the command line takes them:
+The spectra come from an estimator (:mod:`lyapest.estimator`): the model by
+default (:class:`~lyapest.estimator.ModelEstimator`, i.e.
+:func:`lyapest.model_spectrum`), or any fitted one passed as ``spectra=``,
+such as :class:`lyapest.SampleLyapunov` for a landscape from recorded data.
+Grids are described as in :mod:`lyapest.grid` (``"101"``,
+``"theta=-pi:pi:101,theta_dot=-8:8:81"``, or a mapping of axes).
 
-``"101"``
-    101 points per coordinate over the default ranges.
-``"theta=-pi:pi:101,theta_dot=-8:8:81"``
-    ``NAME=LO:HI:N`` per coordinate (``LO``/``HI`` may use ``pi``, such as
-    ``-pi/2`` or ``2pi``); ``NAME=N`` keeps the default range; ``NAME=LO:HI``
-    keeps the default count. Coordinates not named get the default range and
-    count; a bare ``N`` anywhere in the spec sets that count.
-
-Default ranges: a periodic coordinate (an angle) spans one full period
-centred on the base state, so the upright equilibrium sits in the middle of
-the picture (pendulum ``θ ∈ [0, 2π]``, double pendulum ``θ2 ∈ [−π, π]``);
-other coordinates use :data:`DEFAULT_RANGES`. Both ends are grid points.
-
-Large grids are cut into chunks of states. Each chunk is one call of
-:func:`lyapest.model_spectrum`; chunks run in this process by default, or
-through any :class:`concurrent.futures.Executor` (processes, a Dask
-``distributed`` client's executor), and :func:`landscape_dask` exposes the
-same computation as a lazy ``dask.array``.
+Large grids are cut into chunks of states. Each chunk is one call of the
+estimator's ``spectrum``; chunks run in this process by default, or through
+any :class:`concurrent.futures.Executor` (processes, a Dask ``distributed``
+client's executor), and :func:`landscape_dask` exposes the same computation
+as a lazy ``dask.array``.
 
 References
 ----------
@@ -66,14 +55,23 @@ import numpy as np
 from lyapest import systems as _systems
 from lyapest._atomic import atomic_path
 from lyapest._validation import positive_int
-from lyapest.model import model_spectrum
+from lyapest.estimator import ModelEstimator, SpectrumDiagnostics, SpectrumEstimator
+from lyapest.grid import (
+    DEFAULT_POINTS,
+    default_horizon,
+    grid_states,
+    parse_grid,
+    parse_number,
+    reference_state,
+    resolve_at,
+    resolve_grid,
+    resolve_vary,
+)
 from lyapest.spectrum import max_le, suple
 from lyapest.systems.base import System
 
 __all__ = [
-    "DEFAULT_RANGES",
     "DEFAULT_POINTS",
-    "DEFAULT_HORIZON_SECONDS",
     "Landscape",
     "parse_grid",
     "parse_number",
@@ -85,281 +83,13 @@ __all__ = [
     "landscape_dask",
 ]
 
-#: Default ranges of the non-periodic coordinates, per system, in the
-#: coordinate's own units (m, m/s, rad/s). The velocity ranges cover the
-#: energy of the upright state with a margin: the pendulum's separatrix
-#: reaches 2 sqrt(g/l) = 6.3 rad/s at the bottom (gymnasium uses ±8), the
-#: cart-pole's pole 2 sqrt(g/l) = 8.9 rad/s, and the double pendulum needs
-#: about 4 rad/s on the shoulder or 8 rad/s on the elbow alone to carry the
-#: upright state's 39 J. Cart limits follow gymnasium's CartPole (±2.4 m).
-#: Chaotic systems span their attractors.
-DEFAULT_RANGES: dict[str, dict[str, tuple[float, float]]] = {
-    "pendulum": {"theta_dot": (-8.0, 8.0)},
-    "cartpole": {"x": (-2.4, 2.4), "x_dot": (-5.0, 5.0), "theta_dot": (-10.0, 10.0)},
-    "double_pendulum": {"theta1_dot": (-6.0, 6.0), "theta2_dot": (-10.0, 10.0)},
-    "lorenz": {"x": (-20.0, 20.0), "y": (-27.0, 27.0), "z": (0.0, 50.0)},
-    "rossler": {"x": (-11.0, 13.0), "y": (-12.0, 9.0), "z": (0.0, 23.0)},
-    "henon": {"x": (-1.3, 1.3), "y": (-0.4, 0.4)},
-    "logistic": {"x": (0.0, 1.0)},
-}
-
-#: Points per coordinate when a spec does not say (the paper's 41⁴ grid).
-DEFAULT_POINTS = 41
-
-#: Default horizons in seconds: the paper's 0.4 s for the pendulum and the
-#: cart-pole, 2 s for the double pendulum (whose instability is slower to
-#: show). :func:`default_horizon` turns them into steps of ``system.dt``.
-DEFAULT_HORIZON_SECONDS: dict[str, float] = {
-    "pendulum": 0.4,
-    "cartpole": 0.4,
-    "double_pendulum": 2.0,
-}
-
 # Refuse grids whose spectra alone would need gigabytes, with a message that
 # says how to proceed, rather than failing later with a MemoryError.
 _MAX_STATES = 20_000_000
 
-_SPEC_HELP = (
-    "expected N, NAME=N, NAME=LO:HI or NAME=LO:HI:N separated by commas, "
-    "e.g. 'theta=-pi:pi:101,theta_dot=-8:8:81'"
-)
-_PI_RE = re.compile(r"^([+-]?)(?:(\d+(?:\.\d*)?|\.\d+)\*?)?pi(?:/(\d+(?:\.\d*)?|\.\d+))?$")
 
-
-# -- systems and defaults ------------------------------------------------------
 def _as_system(system: System | str) -> System:
     return _systems.get(system) if isinstance(system, str) else system
-
-
-def reference_state(system: System | str) -> np.ndarray:
-    """The base state of a landscape: upright if the system has one.
-
-    Parameters
-    ----------
-    system : System or str
-
-    Returns
-    -------
-    ndarray of shape (n,)
-        ``system.upright``, else ``system.typical_state``, else zeros.
-    """
-    system = _as_system(system)
-    for attr in ("upright", "typical_state"):
-        value = getattr(system, attr, None)
-        if value is not None:
-            return np.array(value, dtype=float)
-    return np.zeros(system.state_dim)
-
-
-def default_horizon(system: System | str) -> int:
-    """Horizon in steps from :data:`DEFAULT_HORIZON_SECONDS` and ``system.dt``.
-
-    Raises
-    ------
-    ValueError
-        If the system has no default horizon.
-    """
-    system = _as_system(system)
-    seconds = DEFAULT_HORIZON_SECONDS.get(system.name)
-    if seconds is None:
-        raise ValueError(
-            f"no default horizon for system {system.name!r}: give horizon (in steps of "
-            f"dt={system.dt:g})"
-        )
-    return max(1, round(seconds / system.dt))
-
-
-def _default_range(system: System, index: int, base_state: np.ndarray) -> tuple[float, float]:
-    period = system.periods[index]
-    if period is not None:
-        return base_state[index] - 0.5 * period, base_state[index] + 0.5 * period
-    name = system.state_names[index]
-    try:
-        return DEFAULT_RANGES[system.name][name]
-    except KeyError:
-        raise ValueError(
-            f"no default range for coordinate {name!r} of system {system.name!r}: "
-            f"give it in the grid spec, e.g. '{name}=-1:1:{DEFAULT_POINTS}'"
-        ) from None
-
-
-# -- grid specs ----------------------------------------------------------------
-def parse_number(text: str) -> float:
-    """Read a decimal or a multiple of pi (``-pi``, ``2pi``, ``3*pi/2``, ``π/4``).
-
-    Raises
-    ------
-    ValueError
-        If ``text`` is neither, or is not finite.
-
-    Examples
-    --------
-    >>> parse_number("-pi/2"), parse_number("2.5")
-    (-1.5707963267948966, 2.5)
-    """
-    token = str(text).strip().lower().replace("π", "pi").replace(" ", "")
-    try:
-        value = float(token)
-    except ValueError:
-        match = _PI_RE.match(token)
-        if match is None:
-            raise ValueError(
-                f"cannot read {str(text).strip()!r} as a number "
-                "(a decimal, or a multiple of pi such as -pi, 2pi, pi/2)"
-            ) from None
-        sign, factor, divisor = match.groups()
-        value = (-1.0 if sign == "-" else 1.0) * float(factor or 1.0) * math.pi
-        value /= float(divisor or 1.0)
-    if not math.isfinite(value):
-        raise ValueError(f"{str(text).strip()!r} is not a finite number")
-    return value
-
-
-def _parse_value(text: str, item: str) -> float:
-    try:
-        return parse_number(text)
-    except ValueError as exc:
-        raise ValueError(f"grid spec part {item!r}: {exc}") from None
-
-
-def _parse_count(text: str, item: str) -> int:
-    token = text.strip()
-    if not token.isdigit():
-        raise ValueError(
-            f"grid spec part {item!r}: the number of points {token!r} is not a whole number"
-        )
-    count = int(token)
-    if count < 2:
-        raise ValueError(f"grid spec part {item!r}: give at least 2 points per axis, got {count}")
-    return count
-
-
-def parse_grid(spec: str | int, system: System | str, *, base_state=None) -> dict[str, np.ndarray]:
-    """Read a grid spec into one axis per state coordinate.
-
-    Parameters
-    ----------
-    spec : str or int
-        ``N`` or comma-separated ``NAME=LO:HI:N`` / ``NAME=N`` / ``NAME=LO:HI``
-        parts (see the module docstring). An int is a bare ``N``.
-    system : System or str
-        Gives the coordinate names, periods and default ranges.
-    base_state : array_like of shape (n,), optional
-        Centre of the default range of periodic coordinates; default
-        :func:`reference_state`.
-
-    Returns
-    -------
-    dict of str to ndarray
-        ``{name: axis}`` in state order; each axis is ``linspace(LO, HI, N)``,
-        in the coordinate's units.
-
-    Raises
-    ------
-    ValueError
-        Naming the part of the spec that does not parse.
-
-    Examples
-    --------
-    >>> axes = parse_grid("theta=-pi:pi:5,theta_dot=-8:8:3", "pendulum")
-    >>> axes["theta"].round(3).tolist(), axes["theta_dot"].tolist()
-    ([-3.142, -1.571, 0.0, 1.571, 3.142], [-8.0, 0.0, 8.0])
-    """
-    system = _as_system(system)
-    names = system.state_names
-    base = reference_state(system) if base_state is None else np.asarray(base_state, float)
-    if isinstance(spec, (int, np.integer)) and not isinstance(spec, bool):
-        spec = str(int(spec))
-    if not isinstance(spec, str) or not spec.strip():
-        raise ValueError(f"grid spec {spec!r} is empty; {_SPEC_HELP}")
-
-    default_count = DEFAULT_POINTS
-    given: dict[str, tuple[float | None, float | None, int | None]] = {}
-    bare_count_seen = False
-    for raw in spec.split(","):
-        item = raw.strip()
-        if not item:
-            raise ValueError(f"grid spec {spec!r} has an empty part; {_SPEC_HELP}")
-        if "=" not in item:
-            if ":" in item:
-                raise ValueError(
-                    f"grid spec part {item!r} has a range but no coordinate name; {_SPEC_HELP}"
-                )
-            if bare_count_seen:
-                raise ValueError(f"grid spec {spec!r} gives more than one bare point count")
-            default_count, bare_count_seen = _parse_count(item, item), True
-            continue
-        name, _, rng = (s.strip() for s in item.partition("="))
-        if name not in names:
-            raise ValueError(
-                f"grid spec part {item!r}: {name!r} is not a coordinate of {system.name} "
-                f"(coordinates: {', '.join(names)})"
-            )
-        if name in given:
-            raise ValueError(f"grid spec part {item!r}: coordinate {name!r} is given twice")
-        pieces = rng.split(":")
-        if len(pieces) == 1:
-            given[name] = (None, None, _parse_count(pieces[0], item))
-        elif len(pieces) in (2, 3):
-            lo, hi = _parse_value(pieces[0], item), _parse_value(pieces[1], item)
-            if not lo < hi:
-                raise ValueError(f"grid spec part {item!r}: LO={lo:g} must be below HI={hi:g}")
-            count = _parse_count(pieces[2], item) if len(pieces) == 3 else None
-            given[name] = (lo, hi, count)
-        else:
-            raise ValueError(f"grid spec part {item!r} has too many ':'; {_SPEC_HELP}")
-
-    axes = {}
-    for i, name in enumerate(names):
-        lo, hi, count = given.get(name, (None, None, None))
-        if lo is None:
-            lo, hi = _default_range(system, i, base)
-        axes[name] = np.linspace(lo, hi, count or default_count)
-    return axes
-
-
-def resolve_grid(grid, system: System | str, *, base_state=None) -> dict[str, np.ndarray]:
-    """Turn any accepted grid description into ``{name: axis}`` for every coordinate.
-
-    Parameters
-    ----------
-    grid : str, int or mapping
-        A spec for :func:`parse_grid`, or a mapping from coordinate name to a
-        1-D array of values or a ``(lo, hi, n)`` triple; coordinates missing
-        from a mapping get their default range and :data:`DEFAULT_POINTS`.
-    system : System or str
-    base_state : array_like of shape (n,), optional
-
-    Returns
-    -------
-    dict of str to ndarray
-    """
-    system = _as_system(system)
-    if not isinstance(grid, Mapping):
-        return parse_grid(grid, system, base_state=base_state)
-    unknown = set(grid) - set(system.state_names)
-    if unknown:
-        raise ValueError(
-            f"grid names {sorted(unknown)}, not coordinates of {system.name} "
-            f"(coordinates: {', '.join(system.state_names)})"
-        )
-    base = reference_state(system) if base_state is None else np.asarray(base_state, float)
-    axes = {}
-    for i, name in enumerate(system.state_names):
-        value = grid.get(name)
-        if value is None:
-            axes[name] = np.linspace(*_default_range(system, i, base), DEFAULT_POINTS)
-            continue
-        if isinstance(value, tuple) and len(value) == 3:
-            value = np.linspace(float(value[0]), float(value[1]), int(value[2]))
-        axis = np.asarray(value, dtype=float)
-        if axis.ndim != 1 or axis.size < 1 or not np.all(np.isfinite(axis)):
-            raise ValueError(
-                f"grid axis {name!r} must be a non-empty 1-D array of finite values, "
-                f"got shape {axis.shape}"
-            )
-        axes[name] = axis
-    return axes
 
 
 # -- the result ----------------------------------------------------------------
@@ -460,7 +190,7 @@ class Landscape:
 
     def states(self) -> np.ndarray:
         """All grid states, shape (n_1, ..., n_d, n)."""
-        flat = _grid_states(self.base_state, self.dims, self.axes, 0, math.prod(self.shape))
+        flat = grid_states(self.base_state, self.dims, self.axes, 0, math.prod(self.shape))
         return flat.reshape(*self.shape, len(self.state_names))
 
     def peak(self, field: str = "suple") -> tuple[np.ndarray, float]:
@@ -623,20 +353,10 @@ def _rate_unit(system: System, base: float | None) -> str:
 
 
 # -- computation -----------------------------------------------------------------
-def _grid_states(base_state, dims, axes, lo: int, hi: int) -> np.ndarray:
-    """States ``lo..hi-1`` of the grid in C order, shape (hi - lo, n)."""
-    shape = tuple(len(a) for a in axes)
-    index = np.unravel_index(np.arange(lo, hi), shape)
-    states = np.repeat(np.asarray(base_state, dtype=float)[None, :], hi - lo, axis=0)
-    for d, axis, i in zip(dims, axes, index, strict=True):
-        states[:, d] = axis[i]
-    return states
-
-
-def _spectra_chunk(system, base_state, dims, axes, lo, hi, horizon, action, base):
+def _spectra_chunk(estimator, base_state, dims, axes, lo, hi, horizon, action, diagnostics):
     """One chunk of a landscape; module level so that process pools can pickle it."""
-    states = _grid_states(base_state, dims, axes, lo, hi)
-    return model_spectrum(system, states, horizon, action=action, base=base, chunk_size=hi - lo)
+    states = grid_states(base_state, dims, axes, lo, hi)
+    return estimator.spectrum(states, action, horizon, return_diagnostics=diagnostics)
 
 
 def _progress_callback(progress, total: int, desc: str):
@@ -651,50 +371,32 @@ def _progress_callback(progress, total: int, desc: str):
     return bar.update, bar.close
 
 
-def _resolve_vary(system: System, vary) -> tuple[int, ...]:
-    if vary is None:
-        return tuple(range(system.state_dim))
-    if isinstance(vary, str):
-        vary = (vary,)
-    dims = []
-    for v in vary:
-        if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
-            if not 0 <= v < system.state_dim:
-                raise ValueError(
-                    f"vary index {v} is out of range for {system.state_dim} coordinates"
-                )
-            dims.append(int(v))
-        elif v in system.state_names:
-            dims.append(system.state_names.index(v))
-        else:
-            raise ValueError(
-                f"vary names {v!r}, not a coordinate of {system.name} "
-                f"(coordinates: {', '.join(system.state_names)})"
-            )
-    if not dims or len(set(dims)) != len(dims):
-        raise ValueError(f"vary={tuple(vary)!r} must name distinct coordinates")
-    return tuple(dims)
-
-
-def _resolve_at(system: System, at) -> np.ndarray:
-    if at is None:
-        return reference_state(system)
-    if isinstance(at, Mapping):
-        state = reference_state(system)
-        for name, value in at.items():
-            if name not in system.state_names:
-                raise ValueError(
-                    f"at names {name!r}, not a coordinate of {system.name} "
-                    f"(coordinates: {', '.join(system.state_names)})"
-                )
-            state[system.state_names.index(name)] = float(value)
-    else:
-        state = np.array(at, dtype=float)
-    if state.shape != (system.state_dim,) or not np.all(np.isfinite(state)):
+def _estimator(system: System, spectra, base) -> SpectrumEstimator:
+    """The fitted estimator of a landscape: ``spectra``, or the model."""
+    if spectra is None:
+        if base is not None:
+            base = float(base)
+            if not (math.isfinite(base) and base > 0 and base != 1):
+                raise ValueError(f"base={base!r} must be a positive number other than 1")
+        return ModelEstimator(system, base=base).fit()
+    if not isinstance(spectra, SpectrumEstimator):
         raise ValueError(
-            f"at must be a finite state of shape ({system.state_dim},), got {np.shape(at)}"
+            f"spectra={type(spectra).__name__} is not an estimator: give a fitted object "
+            "with fit(dataset), spectrum(states, action, horizon) and base, such as "
+            "lyapest.SampleLyapunov(...).fit(dataset)"
         )
-    return state
+    if base is not None:
+        raise ValueError(
+            f"base={base!r} applies to the model only; the estimator's own base "
+            f"({spectra.base!r}) sets the units of spectra={type(spectra).__name__}"
+        )
+    dt = getattr(spectra, "dt_", None)
+    if dt is not None and not math.isclose(dt, system.dt, rel_tol=1e-9):
+        raise ValueError(
+            f"spectra={type(spectra).__name__} was fitted with dt={dt:g} but {system.name} "
+            f"steps dt={system.dt:g}; build the system with dt={dt:g}"
+        )
+    return spectra
 
 
 @dataclass(frozen=True)
@@ -707,13 +409,14 @@ class _Job:
     base_state: np.ndarray
     horizon: int
     action: np.ndarray
-    base: float | None
+    estimator: SpectrumEstimator
 
     @property
     def shape(self) -> tuple[int, ...]:
         return tuple(a.size for a in self.axes)
 
     def result(self, spectra: np.ndarray) -> Landscape:
+        base = self.estimator.base
         return Landscape(
             system=self.system.name,
             parameters=_jsonable(
@@ -726,18 +429,18 @@ class _Job:
             spectra=spectra,
             horizon=self.horizon,
             dt=float(self.system.dt),
-            base=self.base,
+            base=base,
             action=self.action,
-            unit=_rate_unit(self.system, self.base),
+            unit=_rate_unit(self.system, base),
         )
 
 
-def _make_job(system, grid, horizon, vary, at, action, base, max_states) -> _Job:
+def _make_job(system, grid, horizon, vary, at, action, base, max_states, spectra) -> _Job:
     system = _as_system(system)
     horizon = default_horizon(system) if horizon is None else positive_int(horizon, "horizon")
-    base_state = _resolve_at(system, at)
+    base_state = resolve_at(system, at)
     axes_all = resolve_grid(grid, system, base_state=base_state)
-    dims = _resolve_vary(system, vary)
+    dims = resolve_vary(system, vary)
     axes = tuple(axes_all[system.state_names[d]] for d in dims)
     n_states = math.prod(a.size for a in axes)
     if n_states > max_states:
@@ -756,21 +459,19 @@ def _make_job(system, grid, horizon, vary, at, action, base, max_states) -> _Job
                 f"action must be a finite constant of shape ({system.action_dim},), "
                 f"got shape {np.shape(action)}"
             )
-    if base is not None:
-        base = float(base)
-        if not (math.isfinite(base) and base > 0 and base != 1):
-            raise ValueError(f"base={base!r} must be a positive number other than 1")
-    return _Job(system, dims, axes, base_state, horizon, action_arr, base)
+    estimator = _estimator(system, spectra, base)
+    return _Job(system, dims, axes, base_state, horizon, action_arr, estimator)
 
 
-def _run_jobs(jobs: Sequence[_Job], chunk_size, executor, update) -> list[np.ndarray]:
-    """Spectra for every job; with an executor, all chunks of all jobs are queued at once.
+def _run_jobs(jobs: Sequence[_Job], chunk_size, executor, update, diagnostics: bool):
+    """Spectra (and diagnostics) for every job; with an executor, all chunks are queued at once.
 
     Queuing the chunks of every job together (rather than job by job) keeps all
     workers busy when each job, such as one plane of a 4-D system, is smaller
     than the pool.
     """
     outs = [np.empty((math.prod(job.shape), job.system.state_dim)) for job in jobs]
+    diags: list[dict[int, SpectrumDiagnostics]] = [{} for _ in jobs]
     tasks = [
         (k, lo, min(lo + chunk_size, out.shape[0]))
         for k, out in enumerate(outs)
@@ -779,27 +480,37 @@ def _run_jobs(jobs: Sequence[_Job], chunk_size, executor, update) -> list[np.nda
 
     def chunk_args(k, lo, hi):
         job = jobs[k]
-        grid = (job.system, job.base_state, job.dims, job.axes)
-        return (*grid, lo, hi, job.horizon, job.action, job.base)
+        grid = (job.estimator, job.base_state, job.dims, job.axes)
+        return (*grid, lo, hi, job.horizon, job.action, diagnostics)
+
+    def store(k, lo, hi, value):
+        if diagnostics:
+            value, diags[k][lo] = value
+        outs[k][lo:hi] = value
+        update(hi - lo)
 
     if executor is None:
         for k, lo, hi in tasks:
-            outs[k][lo:hi] = _spectra_chunk(*chunk_args(k, lo, hi))
-            update(hi - lo)
+            store(k, lo, hi, _spectra_chunk(*chunk_args(k, lo, hi)))
     else:
         futures = {executor.submit(_spectra_chunk, *chunk_args(*t)): t for t in tasks}
         try:
             for future in concurrent.futures.as_completed(futures):
-                k, lo, hi = futures[future]
-                outs[k][lo:hi] = future.result()
-                update(hi - lo)
+                store(*futures[future], future.result())
         finally:
             # After an error (or Ctrl-C) do not leave the rest of the grid queued.
             for future in futures:
                 future.cancel()
-    return [
+    spectra = [
         out.reshape(*job.shape, job.system.state_dim) for job, out in zip(jobs, outs, strict=True)
     ]
+    if not diagnostics:
+        return spectra, None
+    joined = [
+        SpectrumDiagnostics.concatenate([d[lo] for lo in sorted(d)]).reshape(job.shape)
+        for job, d in zip(jobs, diags, strict=True)
+    ]
+    return spectra, joined
 
 
 def compute_landscape(
@@ -815,8 +526,10 @@ def compute_landscape(
     executor: concurrent.futures.Executor | None = None,
     progress: bool | Callable[[int], None] = False,
     max_states: int = _MAX_STATES,
-) -> Landscape:
-    """Model-based truncated spectra over a grid of states.
+    spectra: SpectrumEstimator | None = None,
+    return_diagnostics: bool = False,
+):
+    """Truncated spectra over a grid of states, from the model or any fitted estimator.
 
     Parameters
     ----------
@@ -836,35 +549,61 @@ def compute_landscape(
     action : array_like of shape (m,), optional
         Constant action during every horizon; default zero.
     base : float, optional
-        Logarithm base (``2``: bits, as in the paper).
+        Logarithm base of the model's exponents (``2``: bits, as in the
+        paper); an estimator given as ``spectra`` brings its own.
     chunk_size : int, default=8192
         States per chunk: the unit of work, of progress and of parallelism.
     executor : concurrent.futures.Executor, optional
         Runs the chunks (e.g. a ``ProcessPoolExecutor``); default: one after
-        another in this process. The system must pickle for process pools.
+        another in this process. The system (and the estimator) must pickle
+        for process pools.
     progress : bool or callable, default=False
         A tqdm bar over states, or ``progress(n_done)`` after each chunk.
     max_states : int, default=20_000_000
         Refuse larger grids (about 0.6 GiB of 4-D spectra) with a ValueError.
+    spectra : SpectrumEstimator, optional
+        A fitted estimator (:mod:`lyapest.estimator`) whose ``spectrum``
+        fills the grid, e.g. :class:`lyapest.SampleLyapunov` fitted to a
+        recording of ``system``; default the model,
+        :class:`~lyapest.estimator.ModelEstimator`. The system then gives
+        the coordinates, ``dt``, default ranges and base state.
+    return_diagnostics : bool, default=False
+        Also return the estimator's :class:`~lyapest.estimator.SpectrumDiagnostics`,
+        with the grid's shape for the batch axis.
 
     Returns
     -------
-    Landscape
+    Landscape, or (Landscape, SpectrumDiagnostics) with ``return_diagnostics``
 
     Raises
     ------
     ValueError
-        For a bad grid, horizon, ``vary``, ``at``, action or base, or a grid
-        above ``max_states``.
+        For a bad grid, horizon, ``vary``, ``at``, action or base, a grid
+        above ``max_states``, or an estimator fitted with another ``dt``.
+
+    Examples
+    --------
+    >>> from lyapest import SampleLyapunov, record, systems
+    >>> pend = systems.get("pendulum", dt=0.05, substeps=5)
+    >>> rng = np.random.default_rng(0)
+    >>> starts = np.column_stack([rng.uniform(-np.pi, np.pi, 60), rng.uniform(-6, 6, 60)])
+    >>> data = record(pend, starts, 100)
+    >>> est = SampleLyapunov(horizon=8).fit(data)
+    >>> land = compute_landscape(pend, 9, 8, spectra=est)
+    >>> model = compute_landscape(pend, 9, 8)
+    >>> bool(np.corrcoef(land.suple.ravel(), model.suple.ravel())[0, 1] > 0.9)
+    True
     """
-    job = _make_job(system, grid, horizon, vary, at, action, base, max_states)
+    job = _make_job(system, grid, horizon, vary, at, action, base, max_states, spectra)
     chunk_size = positive_int(chunk_size, "chunk_size")
     update, close = _progress_callback(progress, math.prod(job.shape), f"{job.system.name}")
     try:
-        (spectra,) = _run_jobs([job], chunk_size, executor, update)
+        (values,), diags = _run_jobs([job], chunk_size, executor, update, return_diagnostics)
     finally:
         close()
-    return job.result(spectra)
+    if return_diagnostics:
+        return job.result(values), diags[0]
+    return job.result(values)
 
 
 def pairwise_landscapes(
@@ -878,7 +617,9 @@ def pairwise_landscapes(
     chunk_size: int = 8192,
     executor: concurrent.futures.Executor | None = None,
     progress: bool | Callable[[int], None] = False,
-) -> list[Landscape]:
+    spectra: SpectrumEstimator | None = None,
+    return_diagnostics: bool = False,
+):
     """The 2-D landscapes on every pair of coordinates through the base state.
 
     For a 4-D system these are the six planes of the paper's Figure 3, the
@@ -890,21 +631,23 @@ def pairwise_landscapes(
     list of Landscape
         One per pair ``(i, j)``, ``i < j``, in the order
         ``itertools.combinations(range(n), 2)``: for ``(a, b, c, d)`` that is
-        ab, ac, ad, bc, bd, cd.
+        ab, ac, ad, bc, bd, cd. With ``return_diagnostics``, a list of
+        ``(Landscape, SpectrumDiagnostics)`` pairs.
     """
     system = _as_system(system)
     if system.state_dim < 2:
         raise ValueError(f"{system.name} has {system.state_dim} coordinate: no planes to draw")
     jobs = [
-        _make_job(system, grid, horizon, pair, at, action, base, _MAX_STATES)
+        _make_job(system, grid, horizon, pair, at, action, base, _MAX_STATES, spectra)
         for pair in itertools.combinations(range(system.state_dim), 2)
     ]
     chunk_size = positive_int(chunk_size, "chunk_size")
     total = sum(math.prod(job.shape) for job in jobs)
     update, close = _progress_callback(progress, total, f"{system.name} planes")
     try:
-        spectra = _run_jobs(jobs, chunk_size, executor, update)
-        return [job.result(s) for job, s in zip(jobs, spectra, strict=True)]
+        values, diags = _run_jobs(jobs, chunk_size, executor, update, return_diagnostics)
+        lands = [job.result(v) for job, v in zip(jobs, values, strict=True)]
+        return list(zip(lands, diags, strict=True)) if return_diagnostics else lands
     finally:
         close()
 
@@ -927,7 +670,7 @@ def _dask_block(template, *, job: _Job, field: str, block_info=None):
     axes = tuple(axis[lo:hi] for axis, (lo, hi) in zip(job.axes, location, strict=True))
     shape = tuple(a.size for a in axes)
     spectra = _spectra_chunk(
-        job.system,
+        job.estimator,
         job.base_state,
         job.dims,
         axes,
@@ -935,7 +678,7 @@ def _dask_block(template, *, job: _Job, field: str, block_info=None):
         math.prod(shape),
         job.horizon,
         job.action,
-        job.base,
+        False,
     ).reshape(*shape, job.system.state_dim)
     if field == "suple":
         return suple(spectra)
@@ -956,11 +699,13 @@ def landscape_dask(
     chunks: int | tuple[int, ...] = 32,
     field: str = "spectra",
     max_states: int = _MAX_STATES,
+    spectra: SpectrumEstimator | None = None,
 ):
-    """A landscape as a lazy ``dask.array``, one :func:`model_spectrum` call per block.
+    """A landscape as a lazy ``dask.array``, one estimator ``spectrum`` call per block.
 
     Needs the optional dependency dask (``pip install 'lyapest[dask]'``).
-    Arguments as for :func:`compute_landscape`; the scheduler (threads,
+    Arguments as for :func:`compute_landscape` (``spectra``: the model by
+    default, or any fitted estimator); the scheduler (threads,
     processes, a ``distributed`` cluster) is the caller's choice at
     ``.compute()`` time.
 
@@ -984,7 +729,7 @@ def landscape_dask(
     """
     if field not in ("spectra", "suple", "max_le"):
         raise ValueError(f"field={field!r} must be 'spectra', 'suple' or 'max_le'")
-    job = _make_job(system, grid, horizon, vary, at, action, base, max_states)
+    job = _make_job(system, grid, horizon, vary, at, action, base, max_states, spectra)
     da = _import_dask_array()
     if isinstance(chunks, (int, np.integer)):
         chunks = (int(chunks),) * len(job.dims)

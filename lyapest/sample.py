@@ -31,11 +31,18 @@ from sklearn.utils.validation import check_is_fitted
 
 from lyapest._validation import as_actions, as_states, positive_int
 from lyapest.dataset import TrajectoryDataset
+from lyapest.estimator import SpectrumDiagnostics
 from lyapest.local_maps import _CONSTRAINTS as _MAP_CONSTRAINTS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients, validate_params
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 
-__all__ = ["SampleLyapunov", "AlongSpectra", "SampleGlobalSpectrum", "auto_order"]
+__all__ = [
+    "SampleLyapunov",
+    "AlongSpectra",
+    "SampleGlobalSpectrum",
+    "auto_order",
+    "predictor_spectra",
+]
 
 _MAP_PARAMS = (
     "n_neighbors",
@@ -160,6 +167,86 @@ class SampleGlobalSpectrum:
     degenerate_fraction: float
     dt: float
     base: float | None
+
+
+def predictor_spectra(
+    maps: LocalLinearMaps,
+    states,
+    action=None,
+    horizon: int = 20,
+    *,
+    base: float | None = None,
+    chunk_size: int = 4096,
+    return_diagnostics: bool = False,
+):
+    """Truncated spectra at states from fitted local maps alone (the local predictor).
+
+    The computation behind :meth:`SampleLyapunov.spectrum`; local maps give
+    the same spectra as a :class:`SampleLyapunov` with the same parameters
+    without its local fit at every training sample (what the comparison's
+    learning and neighbour curves need).
+
+    Parameters
+    ----------
+    maps : LocalLinearMaps
+        Fitted.
+    states : array_like of shape (n,) or (batch, n)
+    action : array_like of shape (m,) or (batch, m), optional
+        Held constant over the horizon; default zero.
+    horizon : int, default=20
+        Steps; a multiple of ``maps.evolution_steps``.
+    base : float, optional
+        Logarithm base of the exponents.
+    chunk_size : int, default=4096
+        States predicted together.
+    return_diagnostics : bool, default=False
+
+    Returns
+    -------
+    spectra : ndarray of shape (n,) or (batch, n)
+    diagnostics : SpectrumDiagnostics
+        Only with ``return_diagnostics``.
+    """
+    check_is_fitted(maps, "tree_")
+    x, single = as_states(states, maps.state_dim_)
+    u = as_actions(action, x.shape[0], maps.action_dim_)
+    horizon = positive_int(horizon, "horizon")
+    tau = maps.evolution_steps
+    if horizon % tau:
+        raise ValueError(f"horizon={horizon} must be a multiple of evolution_steps={tau}")
+    n_maps = horizon // tau
+    out = np.empty(x.shape)
+    parts = []
+    for lo in range(0, x.shape[0], chunk_size):
+        sl = slice(lo, lo + chunk_size)
+        fits: list = []
+        acc = accumulate_log_stretch(_predictor_jacobians(maps, x[sl], u[sl], n_maps, fits))
+        out[sl] = to_rate(acc.total, horizon, maps.dt_, base)
+        parts.append(
+            SpectrumDiagnostics(
+                degenerate=np.any([f[0] for f in fits], axis=0),
+                relative_residual=np.max([f[1] for f in fits], axis=0),
+                radius=np.max([f[2] for f in fits], axis=0),
+                path=np.stack([f[3] for f in fits], axis=1) if return_diagnostics else None,
+            )
+        )
+    diagnostics = SpectrumDiagnostics.concatenate(parts)
+    # One report for the whole horizon rather than one per step.
+    maps.report_degenerate(diagnostics.degenerate)
+    if not return_diagnostics:
+        return out[0] if single else out
+    if single:
+        return out[0], diagnostics
+    return out, diagnostics
+
+
+def _predictor_jacobians(maps, x, u, n_maps, fits):
+    """Yield the local maps' Jacobians along the predicted path; record each fit's diagnostics."""
+    for _ in range(n_maps):
+        fit = maps.local_fit(x, u, report=False)
+        fits.append((fit.degenerate, fit.relative_residual, fit.radius, x))
+        yield fit.A
+        x = fit.prediction
 
 
 class SampleLyapunov(BaseEstimator):
@@ -383,13 +470,17 @@ class SampleLyapunov(BaseEstimator):
         )
 
     # -- truncated spectra at arbitrary states --------------------------------------
-    def spectrum(self, states, action=None, horizon: int | None = None) -> np.ndarray:
+    def spectrum(
+        self, states, action=None, horizon: int | None = None, *, return_diagnostics: bool = False
+    ):
         """Truncated spectra at arbitrary states by iterating the local predictor.
 
         From each state the fitted local map is applied ``horizon /
         evolution_steps`` times at a constant action; the Jacobians of those
         local maps go through the spectrum engine. This is the data-driven
-        counterpart of :func:`lyapest.model_spectrum` (the paper's Algorithm 2).
+        counterpart of :func:`lyapest.model_spectrum` (the paper's Algorithm 2),
+        and :class:`SampleLyapunov`'s side of the estimator protocol
+        (:mod:`lyapest.estimator`).
 
         Parameters
         ----------
@@ -398,32 +489,29 @@ class SampleLyapunov(BaseEstimator):
             Held constant over the horizon; default zero.
         horizon : int, optional
             Steps ``T``; default the estimator's ``horizon``.
+        return_diagnostics : bool, default=False
+            Also return how the local fits along each predicted path went.
 
         Returns
         -------
         spectra : ndarray of shape (n,) or (batch, n)
             Sorted in descending order, matching the input's batch shape.
+        diagnostics : SpectrumDiagnostics
+            Only with ``return_diagnostics``: per state the largest relative
+            residual and radius of the local fits along the path, whether any
+            was degenerate, and the path itself.
         """
         check_is_fitted(self, "maps_")
-        x, single = as_states(states, self.state_dim_)
-        u = as_actions(action, x.shape[0], self.action_dim_)
         horizon = self.horizon if horizon is None else positive_int(horizon, "horizon")
-        tau = self.evolution_steps
-        if horizon % tau:
-            raise ValueError(f"horizon={horizon} must be a multiple of evolution_steps={tau}")
-        flags = []
-        acc = accumulate_log_stretch(self._predictor_jacobians(x, u, horizon // tau, flags))
-        # One report for the whole horizon rather than one per step.
-        self.maps_.report_degenerate(np.any(flags, axis=0))
-        out = to_rate(acc.total, horizon, self.dt_, self.base)
-        return out[0] if single else out
-
-    def _predictor_jacobians(self, x, u, n_maps, flags):
-        for _ in range(n_maps):
-            fit = self.maps_.local_fit(x, u, report=False)
-            flags.append(fit.degenerate)
-            yield fit.A
-            x = fit.prediction
+        return predictor_spectra(
+            self.maps_,
+            states,
+            action,
+            horizon,
+            base=self.base,
+            chunk_size=self.chunk_size,
+            return_diagnostics=return_diagnostics,
+        )
 
     # -- global spectrum ----------------------------------------------------------
     def global_spectrum(self) -> SampleGlobalSpectrum:

@@ -73,7 +73,6 @@ import numpy as np
 
 from lyapest._validation import as_actions, as_states
 from lyapest.dataset import TrajectoryDataset
-from lyapest.landscape import DEFAULT_HORIZON_SECONDS
 from lyapest.model import model_spectrum
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import max_le, suple
@@ -672,9 +671,9 @@ def _check_kind(kind: str) -> str:
 def _horizon_steps(system: System, horizon_seconds: float | None) -> int:
     """The horizon in whole control steps, from seconds."""
     if horizon_seconds is None:
-        if system.name not in DEFAULT_HORIZON_SECONDS:
+        if system.facts.horizon_seconds is None:
             raise ValueError(f"no default horizon for {system.name!r}: give horizon_seconds")
-        horizon_seconds = DEFAULT_HORIZON_SECONDS[system.name]
+        horizon_seconds = system.facts.horizon_seconds
     seconds = float(horizon_seconds)
     steps = round(seconds / system.dt) if math.isfinite(seconds) else 0
     if steps < 1 or not math.isclose(steps * system.dt, seconds, rel_tol=1e-9):

@@ -22,7 +22,6 @@ from lyapest.compare import (
     distance_to_upright,
     energy_ratio,
     error_metrics,
-    predict_with_diagnostics,
     write_report,
 )
 from lyapest.compare import metrics as cmp_metrics
@@ -30,6 +29,7 @@ from lyapest.compare import report as cmp_report
 from lyapest.datasets import record_exploration
 from lyapest.landscape import compute_landscape
 from lyapest.plotting.reports import FIGURES as FIGURE_FILES
+from lyapest.sample import predictor_spectra
 
 PEND = systems.get("pendulum", dt=0.1, substeps=10)
 FIGURES = sorted(FIGURE_FILES.values())
@@ -71,7 +71,7 @@ def report_dir(result, tmp_path_factory):
 
 # -- physical measures ------------------------------------------------------------------
 def test_energy_and_distance_to_upright_are_zero_and_one_where_they_should_be():
-    for name in cmp.ROBOTS:
+    for name in cmp.robot_names():
         system = systems.get(name)
         up = system.upright
         assert energy_ratio(system, up[None])[0] == pytest.approx(1.0)
@@ -113,16 +113,18 @@ def test_error_metrics_against_known_offsets():
 
 
 # -- the estimate with diagnostics is SampleLyapunov.spectrum ---------------------------------
-def test_predict_with_diagnostics_is_the_estimators_spectrum(small):
+def test_spectrum_with_diagnostics_is_the_estimators_spectrum(small):
     est = SampleLyapunov(horizon=10, on_degenerate="ignore").fit(small)
     states = small.states[::97]
     expected = est.spectrum(states)
-    via_est, diag = predict_with_diagnostics(est, states, 10)
+    via_est, diag = est.spectrum(states, return_diagnostics=True)
     maps = LocalLinearMaps(**est.maps_.get_params()).fit(small)
-    via_maps, _ = predict_with_diagnostics(maps, states, 10)
+    via_maps = predictor_spectra(maps, states, None, 10)
     np.testing.assert_array_equal(via_est, expected)
     np.testing.assert_array_equal(via_maps, expected)
-    assert np.all(np.isnan(diag["coverage_ratio"])) and not diag["degenerate"].any()
+    # The path starts at the states themselves; no coverage without a Coverage.
+    assert diag.path.shape == (states.shape[0], 10, 2) and not diag.degenerate.any()
+    np.testing.assert_array_equal(diag.path[:, 0], states)
 
 
 # -- the comparison ---------------------------------------------------------------------------

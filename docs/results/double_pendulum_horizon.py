@@ -13,7 +13,7 @@ For each horizon (0.5, 1, 2 s) on the environment's system (control step
 - whether rest is a local maximum: SuPLE at rest against the largest value at
   its 80 neighbours (every coordinate moved by -0.2, 0 or +0.2);
 - over 5000 random states (angles uniform, speeds uniform on the landscape's
-  ranges, lyapest.landscape.DEFAULT_RANGES): the mean, and Spearman's rank
+  ranges, the system's facts.ranges): the mean, and Spearman's rank
   correlation of SuPLE with the tip height and with minus the distance to
   upright, i.e. how well a higher reward says "closer to the goal".
 """
@@ -29,7 +29,7 @@ import numpy as np
 from scipy.stats import spearmanr
 
 import rl.envs
-from lyapest.landscape import DEFAULT_RANGES
+from lyapest import systems
 from lyapest.model import model_spectrum
 from rl.rewards import upright_error
 
@@ -50,7 +50,7 @@ def main() -> None:
     """Compute the three horizons' numbers, write the table and the figure."""
     system = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped.system
     rng = np.random.default_rng(0)
-    ranges = DEFAULT_RANGES["double_pendulum"]
+    ranges = systems.get("double_pendulum").facts.ranges
     n = 5000
     random_states = np.column_stack(
         [

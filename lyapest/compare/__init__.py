@@ -1,7 +1,8 @@
 r"""Model against sample: how far spectra estimated from data are from the exact ones.
 
 :func:`compare` fits :class:`~lyapest.SampleLyapunov` to a recorded dataset of
-one of the three robots and sets its truncated spectra beside the exact,
+a robot (a system with an upright state and an energy, :func:`is_robot`:
+the pendulum, the cart-pole, the double pendulum) and sets its truncated spectra beside the exact,
 model-based ones (:func:`lyapest.model_spectrum`), at held-out recorded states
 and over landscape grids; :func:`write_report` turns the result into
 ``metrics.json``, ``report.md``, a self-contained ``report.html`` and PNG
@@ -65,25 +66,23 @@ from lyapest.compare.comparison import (
     HELD_OUT_HORIZON_SECONDS,
     Comparison,
     PlaneComparison,
-    check_dataset,
     compare,
-    predict_with_diagnostics,
 )
 from lyapest.compare.coverage import (
-    ROBOTS,
-    UPRIGHT_TOLERANCE,
     Coverage,
     coverage_summary,
     distance_to_upright,
     energy_ratio,
+    is_robot,
+    robot_names,
 )
-from lyapest.compare.metrics import SPEARMAN_TARGETS, error_metrics, path_separation
+from lyapest.compare.metrics import error_metrics, path_separation
 from lyapest.compare.report import render_html, render_markdown, write_report
+from lyapest.estimator import check_dataset
 
 __all__ = [
-    "ROBOTS",
-    "SPEARMAN_TARGETS",
-    "UPRIGHT_TOLERANCE",
+    "is_robot",
+    "robot_names",
     "HELD_OUT_HORIZON_SECONDS",
     "Coverage",
     "PlaneComparison",
@@ -94,7 +93,6 @@ __all__ = [
     "energy_ratio",
     "distance_to_upright",
     "error_metrics",
-    "predict_with_diagnostics",
     "path_separation",
     "render_markdown",
     "render_html",

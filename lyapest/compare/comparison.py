@@ -7,7 +7,6 @@ See :mod:`lyapest.compare` for the definitions; :func:`compare` returns a
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -32,131 +31,19 @@ from lyapest.compare.metrics import (
     path_separation,
 )
 from lyapest.dataset import TrajectoryDataset
-from lyapest.landscape import (
-    Landscape,
-    _jsonable,
-    compute_landscape,
-    default_horizon,
-    pairwise_landscapes,
-)
+from lyapest.estimator import ModelEstimator, SpectrumDiagnostics
+from lyapest.grid import default_horizon, seconds_to_steps
+from lyapest.landscape import Landscape, _jsonable, compute_landscape, pairwise_landscapes
 from lyapest.local_maps import LocalLinearMaps, default_n_neighbors, n_coefficients
-from lyapest.model import model_spectrum
-from lyapest.sample import SampleLyapunov, auto_order
-from lyapest.spectrum import accumulate_log_stretch, suple, to_rate
+from lyapest.sample import SampleLyapunov, auto_order, predictor_spectra
+from lyapest.spectrum import suple
 from lyapest.systems.base import System
 
-__all__ = [
-    "HELD_OUT_HORIZON_SECONDS",
-    "PlaneComparison",
-    "Comparison",
-    "compare",
-    "check_dataset",
-    "predict_with_diagnostics",
-]
+__all__ = ["HELD_OUT_HORIZON_SECONDS", "PlaneComparison", "Comparison", "compare"]
 
 #: Horizon of the held-out comparison, in s.
 HELD_OUT_HORIZON_SECONDS = 1.0
-#: Points per axis of the landscape grids: 61 for one plane, 41 for six.
-DEFAULT_GRID = {"pendulum": 61, "cartpole": 61, "double_pendulum": 41}
-#: Landscape planes per system (``None``: every pair, the paper's Figure 3).
-PLANES: dict[str, list[tuple[str, str]] | None] = {
-    "pendulum": [("theta", "theta_dot")],
-    "cartpole": [("theta", "theta_dot")],
-    "double_pendulum": None,
-}
 _TEST_FRACTION = 0.1
-
-
-# -- sample spectra with diagnostics --------------------------------------------------
-def predict_with_diagnostics(
-    estimator: SampleLyapunov | LocalLinearMaps,
-    states: np.ndarray,
-    horizon: int,
-    coverage: Coverage | None = None,
-    *,
-    base: float | None = None,
-    chunk_size: int = 4096,
-) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """Sample-based truncated spectra at states, with the diagnostics along the horizon.
-
-    The same computation as :meth:`SampleLyapunov.spectrum` at zero action
-    (the local predictor iterated ``horizon / evolution_steps`` times, its
-    Jacobians through the one spectrum engine), in one pass that also
-    records how each local fit went.
-
-    Parameters
-    ----------
-    estimator : SampleLyapunov or LocalLinearMaps
-        Fitted. Local maps alone (which only index the data) give the same
-        spectra as a :class:`SampleLyapunov` with the same parameters,
-        without its fits at every training sample: the learning and
-        neighbour curves use them.
-    states : ndarray of shape (batch, n)
-    horizon : int
-        Steps; a multiple of ``evolution_steps``.
-    coverage : Coverage, optional
-        Also track the coverage ratio of the predicted states.
-    base : float, optional
-        Logarithm base for local maps (a SampleLyapunov brings its own).
-    chunk_size : int, default=4096
-
-    Returns
-    -------
-    spectra : ndarray of shape (batch, n)
-    diagnostics : dict of str to ndarray of shape (batch,)
-        ``coverage_ratio`` (largest along the predicted path; NaN without
-        ``coverage``), ``relative_residual`` and ``radius`` (largest),
-        ``degenerate`` (any), ``unreliable`` (path leaves coverage or a fit
-        is degenerate).
-    """
-    states = np.atleast_2d(np.asarray(states, dtype=float))
-    if isinstance(estimator, SampleLyapunov):
-        maps, base = estimator.maps_, estimator.base
-    else:
-        maps = estimator
-    tau = maps.evolution_steps
-    if horizon % tau:
-        raise ValueError(f"horizon={horizon} must be a multiple of evolution_steps={tau}")
-    m = maps.action_dim_
-    out = np.empty(states.shape)
-    keys = ("coverage_ratio", "relative_residual", "radius")
-    diag = {k: np.zeros(states.shape[0]) for k in keys}
-    diag["degenerate"] = np.zeros(states.shape[0], dtype=bool)
-    for lo in range(0, states.shape[0], chunk_size):
-        sl = slice(lo, lo + chunk_size)
-        x = states[sl]
-        u = np.zeros((x.shape[0], m))
-        worst = {k: np.zeros(x.shape[0]) for k in keys}
-        degenerate = np.zeros(x.shape[0], dtype=bool)
-
-        def jacobians(x=x, u=u, worst=worst, degenerate=degenerate):
-            for _ in range(horizon // tau):
-                if coverage is not None:
-                    np.maximum(
-                        worst["coverage_ratio"], coverage.ratio(x), out=worst["coverage_ratio"]
-                    )
-                fit = maps.local_fit(x, u, report=False)
-                np.maximum(
-                    worst["relative_residual"],
-                    fit.relative_residual,
-                    out=worst["relative_residual"],
-                )
-                np.maximum(worst["radius"], fit.radius, out=worst["radius"])
-                degenerate |= fit.degenerate
-                yield fit.A
-                x = fit.prediction
-
-        acc = accumulate_log_stretch(jacobians())
-        out[sl] = to_rate(acc.total, horizon, maps.dt_, base)
-        for k in keys:
-            diag[k][sl] = worst[k]
-        diag["degenerate"][sl] = degenerate
-    if coverage is None:
-        diag["coverage_ratio"][:] = np.nan
-        diag["unreliable"] = diag["degenerate"].copy()
-    else:
-        diag["unreliable"] = diag["degenerate"] | (diag["coverage_ratio"] > 1.0)
-    return out, diag
 
 
 # -- results --------------------------------------------------------------------------
@@ -282,35 +169,6 @@ def _subsample(ds: TrajectoryDataset, fraction: float, order: np.ndarray) -> Tra
     )
 
 
-def check_dataset(system: System, dataset: TrajectoryDataset) -> None:
-    """Raise a ValueError naming the mismatch if the dataset cannot be the system's.
-
-    Checks the state and action dimensions, the time step and which
-    coordinates are periodic.
-    """
-    if not isinstance(dataset, TrajectoryDataset):
-        raise ValueError(f"expected a TrajectoryDataset, got {type(dataset).__name__}")
-    if dataset.state_dim != system.state_dim or dataset.action_dim != system.action_dim:
-        raise ValueError(
-            f"the dataset has {dataset.state_dim} state and {dataset.action_dim} action "
-            f"coordinate(s), but {system.name} has {system.state_dim} "
-            f"({', '.join(system.state_names)}) and {system.action_dim} "
-            f"({', '.join(system.action_names)}): is it a recording of another system?"
-        )
-    if not math.isclose(dataset.dt, system.dt, rel_tol=1e-9):
-        raise ValueError(
-            f"the dataset was recorded every {dataset.dt:g} s but the model steps "
-            f"dt={system.dt:g} s; build the system with dt={dataset.dt:g}"
-        )
-    mine = [p is not None for p in dataset.periods]
-    theirs = [p is not None for p in system.periods]
-    if mine != theirs:
-        raise ValueError(
-            f"the dataset's periodic coordinates {mine} differ from {system.name}'s {theirs} "
-            f"({', '.join(system.state_names)}); give periods= when building the dataset"
-        )
-
-
 def _log(progress: Callable[[str], None] | None, message: str) -> None:
     if progress is not None:
         progress(message)
@@ -387,14 +245,11 @@ def compare(
     t_start = time.perf_counter()
     timing: dict[str, float] = {}
     system = _as_robot(system)
-    check_dataset(system, dataset)
-    steps_per_second = 1.0 / system.dt
+    truth = ModelEstimator(system, chunk_size=4096).fit(dataset)  # checks the dataset
     horizon = (
-        max(1, round(HELD_OUT_HORIZON_SECONDS * steps_per_second))
-        if horizon is None
-        else int(horizon)
+        seconds_to_steps(HELD_OUT_HORIZON_SECONDS, system.dt) if horizon is None else int(horizon)
     )
-    # default_horizon converts the project's default seconds with this system's dt.
+    # default_horizon converts the system's default seconds with its dt.
     landscape_horizon = (
         default_horizon(system) if landscape_horizon is None else int(landscape_horizon)
     )
@@ -403,7 +258,7 @@ def compare(
             f"horizon={horizon} and landscape_horizon={landscape_horizon} must be positive "
             "numbers of steps"
         )
-    grid = DEFAULT_GRID[system.name] if grid is None else int(grid)
+    grid = system.facts.report_grid if grid is None else int(grid)
     if grid < 3:
         raise ValueError(f"grid={grid} must be at least 3 points per axis")
     params = {"on_degenerate": "ignore", **dict(estimator_params or {})}
@@ -430,8 +285,9 @@ def compare(
     pick = rng.choice(test.n_samples, size=min(n_test, test.n_samples), replace=False)
     states = test.states[np.sort(pick)]
     _log(progress, f"spectra at {states.shape[0]:,} held-out states, horizon {horizon} steps")
-    model = model_spectrum(system, states, horizon)
-    sample, diag = predict_with_diagnostics(est, states, horizon, coverage)
+    model = truth.spectrum(states, horizon=horizon)
+    sample, fits = est.spectrum(states, horizon=horizon, return_diagnostics=True)
+    diag = _reliability(fits, coverage)
     covered = coverage.covered(states)
     timing["held_out"] = time.perf_counter() - t0
     held_out = {
@@ -492,7 +348,7 @@ def compare(
         if fraction >= 1.0:
             s = sample[covered]
         else:
-            s, _ = predict_with_diagnostics(map_maker(sub), eval_states, horizon, base=est.base)
+            s = predictor_spectra(map_maker(sub), eval_states, None, horizon, base=est.base)
         learning.append(
             {"fraction": fraction, "n_transitions": sub.n_transitions, **_curve_row(s, eval_model)}
         )
@@ -506,7 +362,7 @@ def compare(
             s = sample[covered]
         else:
             maps = map_maker(train, n_neighbors=k)
-            s, _ = predict_with_diagnostics(maps, eval_states, horizon, base=est.base)
+            s = predictor_spectra(maps, eval_states, None, horizon, base=est.base)
         neighbours.append({"n_neighbors": k, "factor": k / p, **_curve_row(s, eval_model)})
     timing["curves"] = time.perf_counter() - t0
     timing["total"] = time.perf_counter() - t_start
@@ -593,28 +449,53 @@ def compare(
     )
 
 
+def _reliability(fits: SpectrumDiagnostics, coverage: Coverage) -> dict[str, np.ndarray]:
+    """The report's per-state diagnostics from the estimator's and the coverage test.
+
+    ``coverage_ratio`` (largest along the predicted path), ``relative_residual``
+    and ``radius`` (largest), ``degenerate`` (any), ``unreliable`` (the path
+    leaves coverage or a fit is degenerate); every array has the batch shape.
+    """
+    ratio = coverage.largest_ratio(fits.path)
+    return {
+        "coverage_ratio": ratio,
+        "relative_residual": fits.relative_residual,
+        "radius": fits.radius,
+        "degenerate": fits.degenerate,
+        "unreliable": fits.degenerate | (ratio > 1.0),
+    }
+
+
 def _landscapes(system, est, coverage, grid, horizon, progress) -> list[PlaneComparison]:
-    pairs = PLANES[system.name]
+    """Model and sample landscapes on the system's report planes, with reliability."""
+    pairs = system.facts.planes
     if pairs is None:
-        _log(progress, f"model landscapes: six planes of {grid}x{grid}, horizon {horizon} steps")
+        _log(progress, f"landscapes: every plane of {grid}x{grid}, horizon {horizon} steps")
         models = pairwise_landscapes(system, grid, horizon)
+        samples = pairwise_landscapes(system, grid, horizon, spectra=est, return_diagnostics=True)
     else:
+        _log(progress, f"landscapes: {len(pairs)} plane(s) of {grid}x{grid}, horizon {horizon}")
         models = [compute_landscape(system, grid, horizon, vary=pair) for pair in pairs]
+        samples = [
+            compute_landscape(
+                system, grid, horizon, vary=pair, spectra=est, return_diagnostics=True
+            )
+            for pair in pairs
+        ]
     out = []
-    for land in models:
-        states = land.states().reshape(-1, system.state_dim)
-        _log(progress, f"sample landscape {'-'.join(land.names)}: {states.shape[0]:,} states")
-        spectra, diag = predict_with_diagnostics(est, states, horizon, coverage)
-        start_ratio = coverage.ratio(states).reshape(land.shape)
+    for land, (sample, fits) in zip(models, samples, strict=True):
+        diag = _reliability(fits, coverage)
+        start_ratio = coverage.ratio(land.states().reshape(-1, system.state_dim))
+        start_ratio = start_ratio.reshape(land.shape)
         out.append(
             PlaneComparison(
                 model=land,
-                sample=dataclasses.replace(land, spectra=spectra.reshape(land.spectra.shape)),
+                sample=sample,
                 covered=start_ratio <= 1.0,
                 start_ratio=start_ratio,
-                coverage_ratio=diag["coverage_ratio"].reshape(land.shape),
-                relative_residual=diag["relative_residual"].reshape(land.shape),
-                unreliable=diag["unreliable"].reshape(land.shape),
+                coverage_ratio=diag["coverage_ratio"],
+                relative_residual=diag["relative_residual"],
+                unreliable=diag["unreliable"],
             )
         )
     return out

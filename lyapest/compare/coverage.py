@@ -19,26 +19,32 @@ from lyapest.dataset import TrajectoryDataset
 from lyapest.systems.base import System
 
 __all__ = [
-    "ROBOTS",
-    "UPRIGHT_TOLERANCE",
+    "is_robot",
+    "robot_names",
     "Coverage",
     "coverage_summary",
     "energy_ratio",
     "distance_to_upright",
 ]
 
-#: The systems :func:`compare` knows: they have an upright state and an energy.
-ROBOTS = ("pendulum", "cartpole", "double_pendulum")
-#: How close (rad, in every angle) a random-start dataset's SuPLE maximum must be to
-#: upright; the double pendulum's SuPLE has a flat ridge along the elbow angle there.
-UPRIGHT_TOLERANCE = {"pendulum": 0.2, "cartpole": 0.2, "double_pendulum": 0.4}
+
+
+def is_robot(system: System) -> bool:
+    """Whether :func:`compare` can report on ``system``: it has an upright state and an energy."""
+    return system.upright is not None and system.has_energy
+
+
+def robot_names() -> tuple[str, ...]:
+    """The registered robots, simplest first (fewest coordinates, then by name)."""
+    found = [_systems.get(name) for name in _systems.available()]
+    return tuple(s.name for s in sorted(found, key=lambda s: (s.state_dim, s.name)) if is_robot(s))
 
 
 def _as_robot(system: System | str) -> System:
     system = _systems.get(system) if isinstance(system, str) else system
-    if system.name not in ROBOTS:
+    if not is_robot(system):
         raise ValueError(
-            f"compare needs one of the robots {', '.join(ROBOTS)} (an upright state and an "
+            f"compare needs one of the robots {', '.join(robot_names())} (an upright state and an "
             f"energy), got {system.name!r}"
         )
     return system
@@ -90,7 +96,7 @@ def coverage_summary(system: System | str, dataset: TrajectoryDataset) -> dict[s
     Parameters
     ----------
     system : System or str
-        One of :data:`ROBOTS`.
+        A robot (:func:`is_robot`).
     dataset : TrajectoryDataset
 
     Returns
@@ -100,14 +106,14 @@ def coverage_summary(system: System | str, dataset: TrajectoryDataset) -> dict[s
         ``fraction_above_upright_energy`` (``E >= 0.9 E(upright)``);
         ``distance_to_upright`` quantiles (0, 1, 50%) in rad;
         ``fraction_near_upright`` (every angle within
-        :data:`UPRIGHT_TOLERANCE`); ``ranges``: 1% and 99% quantiles of every
+        the system's ``facts.upright_tolerance``); ``ranges``: 1% and 99% quantiles of every
         coordinate.
     """
     system = _as_robot(system)
     states = dataset.states
     e = energy_ratio(system, states)
     d = distance_to_upright(system, states)
-    tol = UPRIGHT_TOLERANCE[system.name]
+    tol = system.facts.upright_tolerance
     q = np.quantile(e, [0.5, 0.9, 0.99, 1.0])
     dq = np.quantile(d, [0.0, 0.01, 0.5])
     return {
@@ -115,7 +121,7 @@ def coverage_summary(system: System | str, dataset: TrajectoryDataset) -> dict[s
         "fraction_above_upright_energy": float(np.mean(e >= 0.9)),
         "distance_to_upright": {"min": dq[0], "p1": dq[1], "p50": dq[2]},
         "upright_tolerance": tol,
-        "fraction_near_upright": float(np.mean(d <= tol)),
+        "fraction_near_upright": None if tol is None else float(np.mean(d <= tol)),
         "ranges": {
             name: [float(v) for v in np.quantile(states[:, i], [0.01, 0.99])]
             for i, name in enumerate(dataset.state_names)
@@ -195,3 +201,16 @@ class Coverage:
     def covered(self, states) -> np.ndarray:
         """Whether each state is covered, shape (batch,)."""
         return self.ratio(states) <= 1.0
+
+    def largest_ratio(self, path: np.ndarray) -> np.ndarray:
+        """Largest :meth:`ratio` along each path, shape ``path.shape[:-2]``.
+
+        Parameters
+        ----------
+        path : ndarray of shape (..., n_steps, n)
+            E.g. :attr:`lyapest.estimator.SpectrumDiagnostics.path`: above 1
+            the predicted path has left the data.
+        """
+        path = np.asarray(path, dtype=float)
+        ratios = self.ratio(path.reshape(-1, path.shape[-1]))
+        return ratios.reshape(path.shape[:-1]).max(axis=-1)

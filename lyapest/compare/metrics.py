@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.stats import spearmanr
 
-from lyapest.compare.coverage import UPRIGHT_TOLERANCE, distance_to_upright
+from lyapest.compare.coverage import distance_to_upright
 from lyapest.landscape import Landscape
 from lyapest.local_maps import LocalLinearMaps
 from lyapest.spectrum import max_le, suple
@@ -25,10 +25,8 @@ from lyapest.systems.base import System
 if TYPE_CHECKING:
     from lyapest.compare.comparison import PlaneComparison
 
-__all__ = ["SPEARMAN_TARGETS", "error_metrics", "path_separation"]
+__all__ = ["error_metrics", "path_separation"]
 
-#: Targets of the sample-against-model SuPLE Spearman at covered held-out states.
-SPEARMAN_TARGETS = {"pendulum": 0.95, "cartpole": 0.85, "double_pendulum": 0.9}
 #: Relative tolerance under which two model SuPLE values count as the same maximum.
 _TIE = 1e-6
 
@@ -256,22 +254,22 @@ def _argmax_summary(planes: Sequence[PlaneComparison]) -> dict[str, Any]:
 
 def _targets(system: System, metrics: dict, kind: str | None) -> list[dict[str, Any]]:
     """The issue's must-show targets, each with its value and whether it is met."""
-    name = system.name
     rows = []
     rho = metrics["held_out"]["suple_spearman"]
-    goal = SPEARMAN_TARGETS[name]
-    rows.append(
-        {
-            "id": "suple_spearman",
-            "description": (
-                f"SuPLE Spearman, sample vs model, covered held-out states, horizon "
-                f"{metrics['held_out']['horizon_seconds']:g} s >= {goal}"
-            ),
-            "value": rho,
-            "threshold": goal,
-            "passed": bool(np.isfinite(rho) and rho >= goal),
-        }
-    )
+    goal = system.facts.spearman_target
+    if goal is not None:
+        rows.append(
+            {
+                "id": "suple_spearman",
+                "description": (
+                    f"SuPLE Spearman, sample vs model, covered held-out states, horizon "
+                    f"{metrics['held_out']['horizon_seconds']:g} s >= {goal}"
+                ),
+                "value": rho,
+                "threshold": goal,
+                "passed": bool(np.isfinite(rho) and rho >= goal),
+            }
+        )
     curve = metrics["learning_curve"]
     if len(curve) >= 2:
         first, last = curve[0], curve[-1]
@@ -304,8 +302,8 @@ def _targets(system: System, metrics: dict, kind: str | None) -> list[dict[str, 
                 "note": "no covered cell in this plane" if cov is None else None,
             }
         )
-    if kind == "random":
-        tol = UPRIGHT_TOLERANCE[name]
+    tol = system.facts.upright_tolerance
+    if kind == "random" and tol is not None:
         for plane in metrics["landscapes"]:
             label = "-".join(plane["plane"])
             region = plane["covered"] or plane["grid"]

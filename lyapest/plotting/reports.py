@@ -154,12 +154,9 @@ def _figure_coverage(result: Comparison) -> bytes:
     ax_e.legend(fontsize="small")
     ax_e.set_title("energy relative to upright", fontsize="medium")
     ax_d.hist(result.train_distance, bins=80, color="C1")
-    ax_d.axvline(
-        result.metrics["coverage"]["upright_tolerance"],
-        color="red",
-        linestyle="--",
-        label="tolerance",
-    )
+    tolerance = result.metrics["coverage"]["upright_tolerance"]
+    if tolerance is not None:
+        ax_d.axvline(tolerance, color="red", linestyle="--", label="tolerance")
     ax_d.set_xlabel("distance to upright: max wrapped angle error (rad)")
     ax_d.set_yscale("log")
     ax_d.legend(fontsize="small")

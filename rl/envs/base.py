@@ -26,7 +26,6 @@ from gymnasium import spaces
 
 from lyapest import systems
 from lyapest._validation import as_states
-from lyapest.landscape import DEFAULT_RANGES
 from lyapest.systems.base import System
 from rl.rewards import Reward, make_reward
 
@@ -106,7 +105,7 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
         n_actions = self.system.action_dim
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n_actions,), dtype=np.float32)
 
-        ranges = DEFAULT_RANGES[self.system.name]
+        ranges = self.system.facts.ranges
         box = [(-np.pi, np.pi) if p else ranges[name] for name, p in self._coords()]
         self._random_lo, self._random_hi = np.array(box).T
         self.state = np.zeros(self.system.state_dim)
