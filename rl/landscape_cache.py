@@ -14,7 +14,8 @@ disk, and interpolate it:
    coordinates held fixed and their values, the action. A second call, from
    any process, loads the file instead of recomputing it.
    :func:`cached_dataset_landscape` does the same with spectra estimated
-   from a recorded dataset by :class:`lyapest.SampleLyapunov` (the file name
+   from a recorded dataset by :class:`lyapest.SampleLyapunov`, through the
+   same builder (``compute_landscape(..., spectra=estimator)``; the file name
    then also holds a hash of the data and the estimator's parameters).
 2. :class:`PeriodicGridInterpolator` wraps
    :class:`scipy.interpolate.RegularGridInterpolator`: angles are wrapped into
@@ -24,8 +25,9 @@ disk, and interpolate it:
    returned).
 
 Coordinates that a spectrum provably does not depend on are left out of the
-grid (:data:`INVARIANT_COORDINATES`), which makes the lookup exact along them
-and the grid smaller. For a landscape estimated from data this is a
+grid (the system's ``facts.invariant_coordinates``: the cart-pole's cart
+position and velocity, on which its equations do not depend), which makes
+the lookup exact along them and the grid smaller. For a landscape estimated from data this is a
 symmetry assumed, not a fact computed: pass ``vary`` with every coordinate
 to drop it.
 
@@ -48,16 +50,15 @@ from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
-from tqdm.auto import tqdm
 
 import lyapest
 from lyapest.dataset import TrajectoryDataset
-from lyapest.landscape import Landscape, compute_landscape, reference_state, resolve_grid
+from lyapest.grid import resolve_grid, resolve_vary
+from lyapest.landscape import Landscape, compute_landscape
 from lyapest.sample import SampleLyapunov
 from lyapest.systems.base import System
 
 __all__ = [
-    "INVARIANT_COORDINATES",
     "PeriodicGridInterpolator",
     "cached_model_landscape",
     "cached_dataset_landscape",
@@ -68,14 +69,6 @@ __all__ = [
     "grid_box",
     "landscape_key",
 ]
-
-#: Coordinates on which a system's truncated spectrum does not depend at all,
-#: so landscapes leave them out of the grid. The cart-pole's equations contain
-#: neither the cart position nor its velocity (the track is frictionless and
-#: the dynamics are Galilean invariant): the Jacobians along any trajectory,
-#: and so the spectrum, depend on ``(theta, theta_dot)`` only.
-#: ``tests/rl/test_rewards.py`` checks this against ``model_spectrum``.
-INVARIANT_COORDINATES: dict[str, tuple[str, ...]] = {"cartpole": ("x", "x_dot")}
 
 # Bump when the cached file's meaning changes, so stale caches are not reused.
 _CACHE_FORMAT = 1
@@ -254,28 +247,26 @@ class _GridRequest:
     def shape(self) -> tuple[int, ...]:
         return tuple(a.size for a in self.axes)
 
-    def states(self, lo: int, hi: int) -> np.ndarray:
-        """Grid states ``lo..hi-1`` in C order, shape (hi - lo, n)."""
-        index = np.unravel_index(np.arange(lo, hi), self.shape)
-        states = np.repeat(self.base_state[None, :], hi - lo, axis=0)
-        for d, axis, i in zip(self.dims, self.axes, index, strict=True):
-            states[:, d] = axis[i]
-        return states
+    def landscape(self, system: System, horizon: int, **options) -> Landscape:
+        """The landscape on this grid, by :func:`lyapest.landscape.compute_landscape`."""
+        names = [system.state_names[d] for d in self.dims]
+        return compute_landscape(
+            system,
+            dict(zip(names, self.axes, strict=True)),
+            horizon,
+            vary=names,
+            at=self.base_state,
+            **options,
+        )
 
 
 def _resolve(system: System, grid, vary: Sequence[str] | None) -> _GridRequest:
     if vary is None:
-        skip = INVARIANT_COORDINATES.get(system.name, ())
+        skip = system.facts.invariant_coordinates
         vary = tuple(name for name in system.state_names if name not in skip)
-    unknown = [name for name in vary if name not in system.state_names]
-    if unknown:
-        raise ValueError(
-            f"vary names {unknown}, not coordinates of {system.name} "
-            f"(coordinates: {', '.join(system.state_names)})"
-        )
-    base_state = reference_state(system)
+    dims = resolve_vary(system, tuple(vary))
+    base_state = system.reference_state
     all_axes = resolve_grid(grid, system, base_state=base_state)
-    dims = tuple(system.state_names.index(name) for name in vary)
     axes = tuple(all_axes[system.state_names[d]] for d in dims)
     return _GridRequest(dims, axes, base_state)
 
@@ -320,12 +311,12 @@ def cached_model_landscape(
     horizon : int
         Steps of ``system.dt`` per truncated spectrum.
     grid : str, int or mapping, default=41
-        Any grid accepted by :func:`lyapest.landscape.resolve_grid`; angles
+        Any grid accepted by :func:`lyapest.grid.resolve_grid`; angles
         default to one full period centred on upright, the other coordinates
-        to :data:`lyapest.landscape.DEFAULT_RANGES`.
+        to the system's ``facts.ranges``.
     vary : sequence of str, optional
-        Coordinates on the grid; default all except
-        :data:`INVARIANT_COORDINATES`. The others are held at upright's values.
+        Coordinates on the grid; default all except the system's
+        ``facts.invariant_coordinates``. The others are held at upright's values.
     cache_dir : str or PathLike, optional
         Default :func:`default_cache_dir`.
     executor : concurrent.futures.Executor, optional
@@ -338,18 +329,9 @@ def cached_model_landscape(
     Landscape
     """
     request = _resolve(system, grid, vary)
-    names = [system.state_names[d] for d in request.dims]
 
     def compute() -> Landscape:
-        return compute_landscape(
-            system,
-            dict(zip(names, request.axes, strict=True)),
-            horizon,
-            vary=names,
-            at=request.base_state,
-            executor=executor,
-            progress=progress,
-        )
+        return request.landscape(system, horizon, executor=executor, progress=progress)
 
     return _cached(system, horizon, request, cache_dir, {"kind": "model"}, compute)
 
@@ -421,25 +403,8 @@ def cached_dataset_landscape(
 
     def compute() -> Landscape:
         estimator = SampleLyapunov(**params).fit(dataset)
-        n_states = math.prod(request.shape)
-        spectra = np.empty((n_states, system.state_dim))
-        bar = tqdm(total=n_states, unit="state", desc="landscape from data", disable=not progress)
-        with bar:
-            for lo in range(0, n_states, chunk_size):
-                hi = min(lo + chunk_size, n_states)
-                spectra[lo:hi] = estimator.spectrum(request.states(lo, hi), horizon=horizon)
-                bar.update(hi - lo)
-        return Landscape(
-            system=system.name,
-            parameters=_system_parameters(system),
-            state_names=tuple(system.state_names),
-            dims=request.dims,
-            axes=request.axes,
-            base_state=request.base_state,
-            spectra=spectra.reshape(*request.shape, system.state_dim),
-            horizon=horizon,
-            dt=float(system.dt),
-            action=np.zeros(system.action_dim),
+        return request.landscape(
+            system, horizon, spectra=estimator, chunk_size=chunk_size, progress=progress
         )
 
     return _cached(system, horizon, request, cache_dir, source, compute)
@@ -494,7 +459,7 @@ def grid_box(system: System, grid: str | int | Mapping = 41) -> tuple[np.ndarray
     -------
     lo, hi : ndarray of shape (n,)
     """
-    axes = resolve_grid(grid, system, base_state=reference_state(system))
+    axes = resolve_grid(grid, system, base_state=system.reference_state)
     lo = np.array([axes[name].min() for name in system.state_names])
     hi = np.array([axes[name].max() for name in system.state_names])
     return lo, hi

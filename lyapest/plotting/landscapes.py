@@ -23,9 +23,11 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, MultipleLocator
 
+from lyapest import systems as _systems
 from lyapest._atomic import atomic_path
 from lyapest.landscape import Landscape
 from lyapest.model import GlobalSpectrum
+from lyapest.systems.base import System
 
 __all__ = [
     "coordinate_label",
@@ -36,21 +38,7 @@ __all__ = [
     "save_figure",
 ]
 
-# Units of the state coordinates of the registered mechanical systems.
-# Angles are in rad from hanging down (DESIGN.md); chaotic systems are
-# dimensionless.
-_UNITS: dict[str, dict[str, str]] = {
-    "pendulum": {"theta": "rad", "theta_dot": "rad/s"},
-    "cartpole": {"x": "m", "x_dot": "m/s", "theta": "rad", "theta_dot": "rad/s"},
-    "double_pendulum": {
-        "theta1": "rad",
-        "theta1_dot": "rad/s",
-        "theta2": "rad",
-        "theta2_dot": "rad/s",
-    },
-}
 _GREEK = {"theta", "phi", "psi", "omega", "alpha", "beta"}
-_TITLES = {"pendulum": "Pendulum", "cartpole": "Cart-pole", "double_pendulum": "Double pendulum"}
 _FIELDS = {"suple": "SuPLE", "max_le": "MaxLE"}
 
 
@@ -65,17 +53,33 @@ def _symbol(name: str) -> str:
     return f"{core}_{{{index}}}" if index else core
 
 
-def coordinate_label(system: str, name: str) -> str:
+def _registered(system: System | str) -> System | None:
+    """The system, or the registered one of that name; None for an unknown name."""
+    if isinstance(system, System):
+        return system
+    try:
+        return _systems.get(system)
+    except ValueError:
+        return None
+
+
+def _unit(system: System | str, name: str) -> str:
+    """Unit of a coordinate from the system's facts (``""`` if unknown)."""
+    found = _registered(system)
+    return "" if found is None else found.facts.unit(name)
+
+
+def coordinate_label(system: System | str, name: str) -> str:
     r"""Axis label with units, e.g. ``'$\dot{\theta}$ (rad/s)'``.
 
     Parameters
     ----------
-    system : str
-        Registered system name (for the units).
+    system : System or str
+        A system or a registered name: its ``facts.units`` give the unit.
     name : str
         State coordinate name.
     """
-    unit = _UNITS.get(system, {}).get(name)
+    unit = _unit(system, name)
     label = f"${_symbol(name)}$"
     return f"{label} ({unit})" if unit else label
 
@@ -88,7 +92,8 @@ def field_label(field: str, unit: str) -> str:
 
 
 def _title(system: str) -> str:
-    return _TITLES.get(system, system.replace("_", " ").capitalize())
+    found = _registered(system)
+    return system.replace("_", " ").capitalize() if found is None else found.title
 
 
 def _pi_multiple(value: float, mathtext: bool = True) -> str | None:
@@ -149,7 +154,7 @@ def _draw_plane(ax: Axes, land: Landscape, field: str, vmin, vmax, mark_peak: bo
     for d, axis, (lo, hi) in zip(
         land.dims, (ax.xaxis, ax.yaxis), (x[[0, -1]], y[[0, -1]]), strict=True
     ):
-        if _UNITS.get(land.system, {}).get(land.state_names[d]) == "rad":
+        if _unit(land.system, land.state_names[d]) == "rad":
             _pi_ticks(axis, lo, hi)
     # Different units on the two axes: a square box, not equal data scales.
     ax.set_box_aspect(1)

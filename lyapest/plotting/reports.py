@@ -98,7 +98,7 @@ def _mark(ax, plane: Landscape, state, marker: str, color: str, label: str) -> N
 def _axis_labels(ax, system: System, plane: Landscape) -> None:
     """Coordinate labels with units, angle axes ticked in multiples of pi/2."""
     for d, axis, values in zip(plane.dims, (ax.xaxis, ax.yaxis), plane.axes, strict=True):
-        axis.set_label_text(coordinate_label(system.name, system.state_names[d]))
+        axis.set_label_text(coordinate_label(system, system.state_names[d]))
         if system.periods[d] is not None:
             _pi_ticks(axis, values[0], values[-1])
     ax.set_box_aspect(1)

@@ -1,0 +1,270 @@
+"""``lyapest estimate`` and ``lyapest compare``: spectra from recorded data."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from lyapest import systems
+from lyapest._cli_support import UsageError
+from lyapest.cli.arguments import (
+    _add_system_arguments,
+    _assignments,
+    _load_dataset,
+    _log_base,
+    _nonnegative_int,
+    _positive_int,
+)
+from lyapest.grid import parse_number
+
+
+# -- lyapest estimate -----------------------------------------------------------------
+def _add_estimate(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "estimate",
+        help="Lyapunov spectrum of recorded data (no equations)",
+        description=(
+            "Fit local maps to a recorded dataset (a .npz or .csv file, see "
+            "lyapest.TrajectoryDataset.save, or a built-in one), print the global spectrum "
+            "with its bootstrap interval and write the truncated spectrum at every recorded "
+            "state."
+        ),
+    )
+    parser.add_argument(
+        "data",
+        metavar="PATH|NAME",
+        help="dataset file (.npz or .csv), or a built-in dataset such as pendulum-rest",
+    )
+    parser.add_argument(
+        "--horizon", type=_positive_int, default=20, help="steps per truncated spectrum (20)"
+    )
+    parser.add_argument(
+        "--neighbors", type=_positive_int, default=None, help="neighbours per local fit"
+    )
+    parser.add_argument(
+        "--order",
+        type=int,
+        choices=(1, 2, 3),
+        default=None,
+        help="polynomial order of the local maps (default: from the dimension)",
+    )
+    parser.add_argument("--base", type=_log_base, default=None, help="logarithm base (2: bits)")
+    parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (0)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        metavar="SPECTRA.npz",
+        help="write the per-state truncated spectra here",
+    )
+    parser.set_defaults(run=_run_estimate)
+
+
+def _run_estimate(args: argparse.Namespace) -> int:
+    from lyapest._atomic import atomic_path
+    from lyapest.sample import SampleLyapunov
+
+    dataset, _, _ = _load_dataset(args.data, "data", None)
+    estimator = SampleLyapunov(
+        n_neighbors=args.neighbors,
+        horizon=args.horizon,
+        order=args.order,
+        base=args.base,
+        random_state=args.seed,
+    )
+    start = time.perf_counter()
+    estimator.fit(dataset)
+    result = estimator.global_spectrum()
+    elapsed = time.perf_counter() - start
+    unit = "bits" if args.base == 2 else "nats" if args.base is None else f"log{args.base:g}"
+    print(
+        f"{args.data}: {dataset.n_samples} samples in {dataset.n_episodes} episodes, "
+        f"dt={dataset.dt:g}; order-{estimator.order_} local maps ({elapsed:.1f} s)"
+    )
+    print(f"global spectrum ({unit} per unit time), {result.confidence:.0%} bootstrap interval:")
+    for k, (value, lo, hi) in enumerate(
+        zip(result.exponents, result.ci_low, result.ci_high, strict=True)
+    ):
+        print(f"lambda_{k + 1:<3}{value:12.5f}   [{lo:.5f}, {hi:.5f}]")
+    if result.degenerate_fraction > 0:
+        print(f"warning: {result.degenerate_fraction:.1%} of the local fits were degenerate")
+    if args.out is not None:
+        along = estimator.spectra_along(dataset)
+        with atomic_path(args.out) as tmp:
+            np.savez(
+                tmp,
+                spectra=along.spectra,
+                valid=along.valid,
+                degenerate=along.degenerate,
+                states=dataset.states,
+                horizon=along.horizon,
+                dt=along.dt,
+                global_exponents=result.exponents,
+                ci_low=result.ci_low,
+                ci_high=result.ci_high,
+            )
+        print(f"wrote {args.out} ({int(along.valid.sum())} states with a full horizon)")
+    return 0
+
+
+# -- lyapest compare ------------------------------------------------------------------
+def _add_compare(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "compare",
+        help="spectra from data against the model's, with a report",
+        description=(
+            "Fit SampleLyapunov on a recorded dataset of a robot (pendulum, cartpole, "
+            "double_pendulum) and compare its truncated spectra with the exact, model-based "
+            "ones at held-out recorded states and over landscape grids. Writes metrics.json, "
+            "report.md, a self-contained report.html and PNG figures into DIR."
+        ),
+    )
+    _add_system_arguments(parser)
+    parser.add_argument(
+        "--dataset",
+        default=None,
+        metavar="PATH|NAME",
+        help="a .npz/.csv dataset, or a built-in one such as pendulum-random "
+        "(datasets/README.md; default: SYSTEM-rest)",
+    )
+    parser.add_argument(
+        "--horizon",
+        type=_positive_int,
+        default=None,
+        metavar="STEPS",
+        help="steps of the held-out comparison (default: 1 s)",
+    )
+    parser.add_argument(
+        "--landscape-horizon",
+        type=_positive_int,
+        default=None,
+        metavar="STEPS",
+        help="steps of the landscapes (default: 0.4 s for the pendulum and cart-pole, 2 s for "
+        "the double pendulum, as the RL rewards)",
+    )
+    parser.add_argument(
+        "--grid",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help="points per landscape axis (default 61; 41 for the double pendulum's six planes)",
+    )
+    parser.add_argument(
+        "--n-test", type=_positive_int, default=2000, metavar="N", help="held-out states (2000)"
+    )
+    parser.add_argument(
+        "--sizes",
+        default=None,
+        metavar="F,F,...",
+        help="learning-curve fractions of the training episodes (default 1/16,1/8,1/4,1/2,1)",
+    )
+    parser.add_argument(
+        "--neighbor-factors",
+        default=None,
+        metavar="F,F,...",
+        help="neighbour counts as multiples of the fit dimension (default 1.25,1.5,2,3,4)",
+    )
+    parser.add_argument("--seed", type=_nonnegative_int, default=0, help="split seed (0)")
+    parser.add_argument("--out", type=Path, default=None, metavar="DIR", help="output folder")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    parser.set_defaults(run=_run_compare)
+
+
+def _fractions(text: str | None, what: str) -> tuple[float, ...] | None:
+    if text is None:
+        return None
+
+    def number(token: str) -> float:
+        head, slash, tail = token.partition("/")
+        if slash and "pi" not in token:  # a plain fraction such as 1/16
+            return parse_number(head) / parse_number(tail)
+        return parse_number(token)
+
+    try:
+        values = tuple(number(v) for v in text.split(","))
+    except (ValueError, ZeroDivisionError) as exc:
+        raise UsageError(f"{what}: {exc}") from None
+    if not values or any(v <= 0 for v in values):
+        raise UsageError(f"{what}: give positive numbers separated by commas, got {text!r}")
+    return values
+
+
+def _compare_command(args: argparse.Namespace, dataset: str) -> str:
+    """The canonical command line that regenerates a report."""
+    import shlex
+
+    parts = ["lyapest", "compare", "--system", args.system, "--dataset", dataset]
+    for option, value in (
+        ("--horizon", args.horizon),
+        ("--landscape-horizon", args.landscape_horizon),
+        ("--grid", args.grid),
+        ("--n-test", None if args.n_test == 2000 else args.n_test),
+        ("--sizes", args.sizes),
+        ("--neighbor-factors", args.neighbor_factors),
+        ("--seed", args.seed or None),
+    ):
+        if value is not None:
+            parts += [option, str(value)]
+    for text in args.param:
+        parts += ["--param", text]
+    parts += ["--out", str(args.out)]
+    return shlex.join(parts)
+
+
+def _run_compare(args: argparse.Namespace) -> int:
+    from lyapest import datasets as builtin
+    from lyapest.compare import compare, robot_names, write_report
+
+    robots = robot_names()
+    if args.system not in robots:
+        raise UsageError(f"--system: compare supports {', '.join(robots)}, not {args.system!r}")
+    sizes = _fractions(args.sizes, "--sizes")
+    factors = _fractions(args.neighbor_factors, "--neighbor-factors")
+    if sizes is not None and any(v > 1 for v in sizes):
+        raise UsageError(f"--sizes: fractions must be at most 1, got {args.sizes!r}")
+    spec = args.dataset or f"{args.system}-rest"
+    ds, info, kind = _load_dataset(spec, "--dataset", args.system)
+    info["content_sha256"] = builtin.content_digest(ds)
+    params: dict[str, float | int] = {"dt": ds.dt, "substeps": max(1, round(ds.dt / 0.01))}
+    for text in args.param:
+        for name, value in _assignments(text, "--param").items():
+            params[name] = int(value) if name == "substeps" and value.is_integer() else value
+    try:
+        system = systems.get(args.system, **params)
+    except ValueError as exc:
+        raise UsageError(f"--param: {exc}") from None
+    if args.out is None:
+        args.out = Path(f"compare-{info['name']}")
+    progress = None if args.quiet else (lambda line: print(f"  {line}", file=sys.stderr))
+    start = time.perf_counter()
+    result = compare(
+        system,
+        ds,
+        horizon=args.horizon,
+        landscape_horizon=args.landscape_horizon,
+        grid=args.grid,
+        n_test=args.n_test,
+        **({} if sizes is None else {"learning_fractions": sizes}),
+        **({} if factors is None else {"neighbor_factors": factors}),
+        dataset_kind=kind,
+        dataset_info=info,
+        seed=args.seed,
+        progress=progress,
+    )
+    written = write_report(result, args.out, command=_compare_command(args, args.dataset or spec))
+    m = result.metrics
+    print(
+        f"{system.name} / {info['name']}: {m['dataset']['n_train_transitions']:,} training "
+        f"transitions, SuPLE Spearman {m['suple_spearman']:.4f} (covered held-out states, "
+        f"{m['held_out']['horizon_seconds']:g} s), in {time.perf_counter() - start:.0f} s"
+    )
+    for target in m["targets"]:
+        status = "n/a" if target["passed"] is None else "met" if target["passed"] else "MISSED"
+        print(f"  {status:6} {target['description']}")
+    for path_written in written:
+        print(f"wrote {path_written}")
+    return 0
