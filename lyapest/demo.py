@@ -1,4 +1,4 @@
-"""The lyapest demo: SuPLE landscapes of the three robots and Lorenz's spectrum.
+"""The lyapest demo: SuPLE landscapes, Lorenz's spectrum, and spectra from recorded data.
 
 Run with ``make demo`` or ``python -m lyapest.demo --out demo_output``. It
 
@@ -8,14 +8,24 @@ Run with ``make demo`` or ``python -m lyapest.demo --out demo_output``. It
    ``(π, 0, 0, 0)`` (the paper's Figure 3), writes their figures and data,
    and prints where each peaks;
 2. computes the global spectrum of the Lorenz system and prints it next to
-   the literature value (0.9056, 0, −14.5723), with a convergence figure.
+   the literature value (0.9056, 0, −14.5723), with a convergence figure;
+3. does the toolkit's main job: estimates truncated spectra from a built-in
+   recorded dataset alone (``pendulum-random``: 200 episodes of the pendulum
+   under exploratory torques, started anywhere; :class:`lyapest.SampleLyapunov`,
+   no equations) and writes the model-against-data comparison report
+   (:mod:`lyapest.compare`) into ``compare-pendulum-random/``: held-out
+   spectra, SuPLE landscapes from the model and from the data side by side,
+   coverage and reliability. Its curves are shortened (two dataset sizes,
+   the default neighbourhood) to keep the demo to about a minute; ``lyapest
+   compare --system pendulum --dataset pendulum-random`` gives the full one
+   (``docs/reports/``).
 
 Horizons are the paper's: 0.4 s (40 steps of 0.01 s) for the pendulum and
 the cart-pole, 2 s (200 steps) for the double pendulum, whose instability
 at upright needs longer to dominate the transient of the linearised flow.
 Grids: 101 × 101 for the 2-D planes; 81 × 81 for each double-pendulum plane,
-which keeps the whole demo to well under a minute of computation on two
-cores. ``--quick`` shrinks everything for a smoke test.
+which keeps the whole demo to about a minute on two cores. ``--quick``
+shrinks everything for a smoke test (a quarter of the dataset's episodes).
 """
 
 from __future__ import annotations
@@ -116,6 +126,55 @@ def _lorenz(out: Path, n_steps: int, n_trajectories: int) -> None:
     save_figure(fig, out / "lorenz_convergence.png")
 
 
+def _from_data(out: Path, name: str, quick: bool) -> None:
+    from lyapest.compare import compare, write_report
+    from lyapest.datasets import BUILTIN, content_digest, load_builtin
+
+    entry = BUILTIN[name]
+    data = load_builtin(name)
+    if quick:
+        data = data.subset(np.arange(data.n_episodes // 4))
+    system = entry.recipe.make_system()
+    start = time.perf_counter()
+    result = compare(
+        system,
+        data,
+        grid=21 if quick else None,
+        n_test=300 if quick else 1000,
+        learning_fractions=(0.25, 1.0),
+        neighbor_factors=(2.0,),
+        dataset_kind=entry.recipe.start,
+        dataset_info={
+            "name": name,
+            "path": f"datasets/{entry.filename}",
+            "sha256": entry.sha256,
+            "recipe": entry.recipe.describe(),
+            "content_sha256": content_digest(data),
+        },
+    )
+    report = out / f"compare-{name}"
+    write_report(result, report, command=f"python -m lyapest.demo --out {out}")
+    m = result.metrics
+    print(
+        f"{name}: spectra from {m['dataset']['n_train_transitions']:,} recorded transitions "
+        f"against the model's, {time.perf_counter() - start:.1f} s"
+    )
+    held = m["held_out"]
+    print(
+        f"  held-out states ({held['horizon_seconds']:g} s horizon): SuPLE Spearman "
+        f"{held['suple_spearman']:.4f}, median |error| "
+        f"{held['covered']['suple']['median_ae']:.3g} {result.planes[0].model.unit}"
+    )
+    (plane,) = m["landscapes"]
+    region = plane["covered"] or plane["grid"]
+    state = ", ".join(f"{v:+.3f}" for v in region["sample_argmax"])
+    print(
+        f"  SuPLE from data peaks at ({state}), {region['distance_cells']} grid cell(s) "
+        "from the model's peak"
+    )
+    print(f"  report: {report / 'report.html'}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the demo; returns the exit status."""
     parser = argparse.ArgumentParser(prog="python -m lyapest.demo", description=__doc__)
@@ -129,6 +188,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     _plane(args.out, "cartpole", grid_2d, 40, ("theta", "theta_dot"))
     _double_pendulum(args.out, grid_dp, 200)
     _lorenz(args.out, lorenz_steps, 4)
+    _from_data(args.out, "pendulum-random", args.quick)
     print(f"figures and data in {args.out}/ ({time.perf_counter() - start:.0f} s in all)")
     return 0
 
