@@ -151,3 +151,16 @@ def test_landscape_full_grid_and_at(tmp_path, capsys):
     assert land.shape == (3, 3, 3, 3)
     assert land.base_state == pytest.approx([1.0, 0.0, np.pi, 0.0])
     assert (out / "cartpole_suple_planes.png").exists()
+
+
+def test_landscape_from_a_builtin_dataset_peaks_at_upright(tmp_path, capsys):
+    # pendulum-random is recorded at the control step (0.1 s, 10 RK4 substeps).
+    params = ["--param", "dt=0.1", "--param", "substeps=10"]
+    args = ["landscape", "--system", "pendulum", *params, "--grid", "21", "--out", str(tmp_path)]
+    assert main([*args, "--dataset", "pendulum-random", "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "pendulum from pendulum-random: 441 states, horizon 4 steps" in out
+    land = Landscape.load(tmp_path / "pendulum.npz")
+    np.testing.assert_allclose(land.peak()[0], [np.pi, 0.0], atol=0.35)  # one cell of 0.31 rad
+    assert main([*args, "--dataset", "cartpole-rest"]) == 2
+    assert "recording of cartpole, not pendulum" in capsys.readouterr().err

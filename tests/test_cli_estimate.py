@@ -49,3 +49,16 @@ def test_estimate_neighbours_beyond_data_is_an_error(tmp_path, capsys):
     record(h, h.typical_state, 30, transient=100).save(path)
     assert main(["estimate", str(path), "--neighbors", "500"]) == 1
     assert "n_neighbors" in capsys.readouterr().err
+
+
+def test_estimate_accepts_a_builtin_dataset_name(capsys):
+    # Data near rest repeat themselves: some neighbourhoods are degenerate, and it says so.
+    with pytest.warns(RuntimeWarning, match="neighbourhoods are degenerate"):
+        assert main(["estimate", "pendulum-rest", "--horizon", "10"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("pendulum-rest: 40200 samples in 200 episodes, dt=0.1")
+    values = [float(line.split()[1]) for line in text.splitlines() if line.startswith("lambda_")]
+    # A forced pendulum near rest: area-preserving dynamics, exponents of opposite sign.
+    assert len(values) == 2 and abs(sum(values)) < 0.1, values
+    assert main(["estimate", "no-such-data"]) == 1
+    assert "not a built-in dataset (built-in: pendulum-rest, " in capsys.readouterr().err
