@@ -50,7 +50,13 @@ from lyapest.grid import default_horizon
 from lyapest.model import model_spectrum
 from lyapest.systems.base import System
 
-__all__ = ["SpectrumEstimator", "SpectrumDiagnostics", "ModelEstimator", "check_dataset"]
+__all__ = [
+    "SpectrumEstimator",
+    "SpectrumDiagnostics",
+    "ModelEstimator",
+    "as_estimator",
+    "check_dataset",
+]
 
 
 @dataclass(frozen=True)
@@ -273,3 +279,51 @@ class ModelEstimator(BaseEstimator):
         if return_diagnostics:
             return out, SpectrumDiagnostics.exact(out.shape[0] if out.ndim == 2 else 1)
         return out
+
+
+def as_estimator(
+    system: System, spectra: SpectrumEstimator | None = None, *, base: float | None = None
+) -> SpectrumEstimator:
+    """The fitted estimator behind a landscape or a reward: ``spectra``, or the model.
+
+    Parameters
+    ----------
+    system : System
+        Gives ``dt``, which a fitted estimator must share.
+    spectra : SpectrumEstimator, optional
+        A fitted estimator; default ``ModelEstimator(system, base=base).fit()``.
+    base : float, optional
+        Logarithm base of the model's exponents; an estimator brings its own.
+
+    Returns
+    -------
+    SpectrumEstimator
+
+    Raises
+    ------
+    ValueError
+        If ``spectra`` is not an estimator, is given with ``base``, or was fitted
+        with another ``dt``; or ``base`` is not a valid logarithm base.
+    """
+    if spectra is None:
+        if base is not None:
+            base = float(base)
+        return ModelEstimator(system, base=base).fit()
+    if not isinstance(spectra, SpectrumEstimator):
+        raise ValueError(
+            f"spectra={type(spectra).__name__} is not an estimator: give a fitted object "
+            "with fit(dataset), spectrum(states, action, horizon) and base, such as "
+            "lyapest.SampleLyapunov(...).fit(dataset)"
+        )
+    if base is not None:
+        raise ValueError(
+            f"base={base!r} applies to the model only; the estimator's own base "
+            f"({spectra.base!r}) sets the units of spectra={type(spectra).__name__}"
+        )
+    dt = getattr(spectra, "dt_", None)
+    if dt is not None and not math.isclose(dt, system.dt, rel_tol=1e-9):
+        raise ValueError(
+            f"spectra={type(spectra).__name__} was fitted with dt={dt:g} but {system.name} "
+            f"steps dt={system.dt:g}; build the system with dt={dt:g}"
+        )
+    return spectra

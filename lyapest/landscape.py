@@ -55,7 +55,7 @@ import numpy as np
 from lyapest import systems as _systems
 from lyapest._atomic import atomic_path
 from lyapest._validation import positive_int
-from lyapest.estimator import ModelEstimator, SpectrumDiagnostics, SpectrumEstimator
+from lyapest.estimator import SpectrumDiagnostics, SpectrumEstimator, as_estimator
 from lyapest.grid import (
     DEFAULT_POINTS,
     default_horizon,
@@ -371,34 +371,6 @@ def _progress_callback(progress, total: int, desc: str):
     return bar.update, bar.close
 
 
-def _estimator(system: System, spectra, base) -> SpectrumEstimator:
-    """The fitted estimator of a landscape: ``spectra``, or the model."""
-    if spectra is None:
-        if base is not None:
-            base = float(base)
-            if not (math.isfinite(base) and base > 0 and base != 1):
-                raise ValueError(f"base={base!r} must be a positive number other than 1")
-        return ModelEstimator(system, base=base).fit()
-    if not isinstance(spectra, SpectrumEstimator):
-        raise ValueError(
-            f"spectra={type(spectra).__name__} is not an estimator: give a fitted object "
-            "with fit(dataset), spectrum(states, action, horizon) and base, such as "
-            "lyapest.SampleLyapunov(...).fit(dataset)"
-        )
-    if base is not None:
-        raise ValueError(
-            f"base={base!r} applies to the model only; the estimator's own base "
-            f"({spectra.base!r}) sets the units of spectra={type(spectra).__name__}"
-        )
-    dt = getattr(spectra, "dt_", None)
-    if dt is not None and not math.isclose(dt, system.dt, rel_tol=1e-9):
-        raise ValueError(
-            f"spectra={type(spectra).__name__} was fitted with dt={dt:g} but {system.name} "
-            f"steps dt={system.dt:g}; build the system with dt={dt:g}"
-        )
-    return spectra
-
-
 @dataclass(frozen=True)
 class _Job:
     """A validated landscape request (shared by the eager and the Dask paths)."""
@@ -459,7 +431,7 @@ def _make_job(system, grid, horizon, vary, at, action, base, max_states, spectra
                 f"action must be a finite constant of shape ({system.action_dim},), "
                 f"got shape {np.shape(action)}"
             )
-    estimator = _estimator(system, spectra, base)
+    estimator = as_estimator(system, spectra, base=base)
     return _Job(system, dims, axes, base_state, horizon, action_arr, estimator)
 
 

@@ -28,7 +28,6 @@ __all__ = [
 ]
 
 
-
 def is_robot(system: System) -> bool:
     """Whether :func:`compare` can report on ``system``: it has an upright state and an energy."""
     return system.upright is not None and system.has_energy
