@@ -28,8 +28,7 @@ import matplotlib
 import numpy as np
 from scipy.stats import spearmanr
 
-import rl.envs
-from lyapest import systems
+import rl.tasks
 from lyapest.model import model_spectrum
 from rl.rewards import upright_error
 
@@ -48,9 +47,9 @@ def suple(system, states, seconds):
 
 def main() -> None:
     """Compute the three horizons' numbers, write the table and the figure."""
-    system = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped.system
+    system = gym.make(rl.tasks.get("double_pendulum").env_id).unwrapped.system
     rng = np.random.default_rng(0)
-    ranges = systems.get("double_pendulum").facts.ranges
+    ranges = system.facts.ranges
     n = 5000
     random_states = np.column_stack(
         [
