@@ -44,11 +44,11 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from lyapest._validation import positive_int
 from lyapest.dataset import TrajectoryDataset
 from lyapest.grid import default_horizon
 from lyapest.model import model_spectrum
 from lyapest.systems.base import System
+from lyapest.validation import positive_int
 
 __all__ = [
     "SpectrumEstimator",
@@ -136,11 +136,28 @@ class SpectrumEstimator(Protocol):
         ...
 
 
-def check_dataset(system: System, dataset: TrajectoryDataset) -> None:
+def check_dataset(
+    system: System,
+    dataset: TrajectoryDataset,
+    *,
+    needs: str = "but the model steps",
+    hint: str | None = None,
+) -> None:
     """Raise a ValueError naming the mismatch if the dataset cannot be the system's.
 
     Checks the state and action dimensions, the time step and which
-    coordinates are periodic.
+    coordinates are periodic: the one dataset-against-system check of the
+    model, the reports, the CLI and the rewards.
+
+    Parameters
+    ----------
+    system : System
+    dataset : TrajectoryDataset
+    needs : str, default="but the model steps"
+        Who needs the system's ``dt``, for the time-step message.
+    hint : str, optional
+        How to fix a time-step mismatch; default: build the system with the
+        dataset's ``dt``.
     """
     if not isinstance(dataset, TrajectoryDataset):
         raise ValueError(f"expected a TrajectoryDataset, got {type(dataset).__name__}")
@@ -152,9 +169,9 @@ def check_dataset(system: System, dataset: TrajectoryDataset) -> None:
             f"({', '.join(system.action_names)}): is it a recording of another system?"
         )
     if not math.isclose(dataset.dt, system.dt, rel_tol=1e-9):
+        hint = f"build the system with dt={dataset.dt:g}" if hint is None else hint
         raise ValueError(
-            f"the dataset was recorded every {dataset.dt:g} s but the model steps "
-            f"dt={system.dt:g} s; build the system with dt={dataset.dt:g}"
+            f"the dataset was recorded every {dataset.dt:g} s, {needs} dt={system.dt:g} s; {hint}"
         )
     mine = [p is not None for p in dataset.periods]
     theirs = [p is not None for p in system.periods]

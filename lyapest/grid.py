@@ -35,6 +35,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from lyapest import systems as _systems
+from lyapest.conventions import seconds_to_steps
 from lyapest.systems.base import System
 
 __all__ = [
@@ -47,7 +48,6 @@ __all__ = [
     "grid_states",
     "reference_state",
     "default_horizon",
-    "seconds_to_steps",
 ]
 
 #: Points per coordinate when a spec does not say (the paper's 41⁴ grid).
@@ -78,20 +78,6 @@ def reference_state(system: System | str) -> np.ndarray:
         ``system.upright``, else ``system.typical_state``, else zeros.
     """
     return _as_system(system).reference_state
-
-
-def seconds_to_steps(seconds: float, dt: float) -> int:
-    """The number of steps of ``dt`` nearest to ``seconds``, at least 1.
-
-    The one rounding rule for every horizon given in seconds (landscapes,
-    reports, rewards).
-
-    Examples
-    --------
-    >>> seconds_to_steps(0.4, 0.01), seconds_to_steps(0.04, 0.1)
-    (40, 1)
-    """
-    return max(1, round(seconds / dt))
 
 
 def default_horizon(system: System | str) -> int:

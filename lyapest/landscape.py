@@ -53,8 +53,7 @@ from typing import Any
 import numpy as np
 
 from lyapest import systems as _systems
-from lyapest._atomic import atomic_path
-from lyapest._validation import positive_int
+from lyapest.atomic import atomic_path
 from lyapest.estimator import SpectrumDiagnostics, SpectrumEstimator, as_estimator
 from lyapest.grid import (
     DEFAULT_POINTS,
@@ -69,6 +68,7 @@ from lyapest.grid import (
 )
 from lyapest.spectrum import max_le, suple
 from lyapest.systems.base import System
+from lyapest.validation import positive_int
 
 __all__ = [
     "DEFAULT_POINTS",

@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 import warnings
 import zipfile
@@ -53,6 +52,7 @@ from scipy.interpolate import RegularGridInterpolator
 
 import lyapest
 from lyapest.dataset import TrajectoryDataset
+from lyapest.estimator import check_dataset
 from lyapest.grid import resolve_grid, resolve_vary
 from lyapest.landscape import Landscape, compute_landscape
 from lyapest.sample import SampleLyapunov
@@ -423,28 +423,20 @@ def sample_estimator_params(params: Mapping | None, horizon: int) -> dict:
 def check_dataset_matches(system: System, dataset: TrajectoryDataset) -> None:
     """Raise a ValueError unless ``dataset`` was recorded in ``system``'s layout.
 
+    :func:`lyapest.estimator.check_dataset`, with the reward's reason for the
+    control step.
+
     Parameters
     ----------
     system : System
     dataset : TrajectoryDataset
     """
-    if not isinstance(dataset, TrajectoryDataset):
-        raise ValueError(f"expected a TrajectoryDataset, got {type(dataset).__name__}")
-    if (dataset.state_dim, dataset.action_dim) != (system.state_dim, system.action_dim):
-        raise ValueError(
-            f"the dataset has {dataset.state_dim} state and {dataset.action_dim} action "
-            f"coordinates, {system.name} has {system.state_dim} and {system.action_dim}"
-        )
-    if not math.isclose(dataset.dt, system.dt, rel_tol=1e-9):
-        raise ValueError(
-            f"the dataset was recorded every {dataset.dt:g} s, the reward needs the control "
-            f"step dt={system.dt:g} s: record it with the environment's step"
-        )
-    if tuple(p is not None for p in dataset.periods) != tuple(system.periodic_mask):
-        raise ValueError(
-            f"the dataset's periodic coordinates {dataset.periods} differ from "
-            f"{system.name}'s {system.periods}"
-        )
+    check_dataset(
+        system,
+        dataset,
+        needs="the reward needs the control step",
+        hint="record it with the environment's step",
+    )
 
 
 def grid_box(system: System, grid: str | int | Mapping = 41) -> tuple[np.ndarray, np.ndarray]:

@@ -33,9 +33,9 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable, Sequence
 
-from lyapest._cli_support import OneLineParser, UsageError, run_command
 from lyapest.cli.data import _add_compare, _add_estimate
 from lyapest.cli.model import LITERATURE_SPECTRA, WORKER_MALLOC_ENV, _add_landscape, _add_spectrum
+from lyapest.cli_support import OneLineParser, UsageError, run_command
 
 __all__ = [
     "main",

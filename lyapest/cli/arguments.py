@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from lyapest import systems
-from lyapest._cli_support import UsageError
+from lyapest.cli_support import UsageError
 from lyapest.dataset import TrajectoryDataset
 from lyapest.grid import parse_number
 from lyapest.systems.base import System

@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 
 from lyapest import systems
-from lyapest._cli_support import UsageError
 from lyapest.cli.arguments import (
     _add_system_arguments,
     _assignments,
@@ -19,6 +18,7 @@ from lyapest.cli.arguments import (
     _nonnegative_int,
     _positive_int,
 )
+from lyapest.cli_support import UsageError
 from lyapest.grid import parse_number
 
 
@@ -65,7 +65,7 @@ def _add_estimate(subparsers) -> None:
 
 
 def _run_estimate(args: argparse.Namespace) -> int:
-    from lyapest._atomic import atomic_path
+    from lyapest.atomic import atomic_path
     from lyapest.sample import SampleLyapunov
 
     dataset, _, _ = _load_dataset(args.data, "data", None)

@@ -12,7 +12,6 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from lyapest._cli_support import UsageError
 from lyapest.cli.arguments import (
     _add_system_arguments,
     _assignments,
@@ -25,6 +24,7 @@ from lyapest.cli.arguments import (
     _positive_int,
     _with_defaults,
 )
+from lyapest.cli_support import UsageError
 from lyapest.grid import default_horizon, parse_grid, parse_number
 from lyapest.landscape import Landscape, _rate_unit, compute_landscape, pairwise_landscapes
 from lyapest.model import global_spectrum

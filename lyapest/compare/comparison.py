@@ -30,9 +30,10 @@ from lyapest.compare.metrics import (
     error_metrics,
     path_separation,
 )
+from lyapest.conventions import seconds_to_steps
 from lyapest.dataset import TrajectoryDataset
 from lyapest.estimator import ModelEstimator, SpectrumDiagnostics
-from lyapest.grid import default_horizon, seconds_to_steps
+from lyapest.grid import default_horizon
 from lyapest.landscape import Landscape, _jsonable, compute_landscape, pairwise_landscapes
 from lyapest.local_maps import LocalLinearMaps, default_n_neighbors, n_coefficients
 from lyapest.sample import SampleLyapunov, auto_order, predictor_spectra

@@ -15,6 +15,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from lyapest import systems as _systems
+from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
 from lyapest.systems.base import System
 
@@ -82,11 +83,8 @@ def distance_to_upright(system: System, states, dims: Sequence[int] | None = Non
     ]
     if not angles:
         return np.zeros(states.shape[0])
-    up = system.upright
-    diff = states[:, angles] - up[angles]
-    periods = np.array([system.periods[i] for i in angles])
-    diff -= periods * np.round(diff / periods)
-    return np.abs(diff).max(axis=1)
+    diff = wrap_periodic(states - system.upright, system.periods)
+    return np.abs(diff[:, angles]).max(axis=1)
 
 
 def coverage_summary(system: System | str, dataset: TrajectoryDataset) -> dict[str, Any]:

@@ -470,7 +470,7 @@ def write_report(result: Comparison, out_dir, *, command: str | None = None) -> 
     import json
     from pathlib import Path
 
-    from lyapest._atomic import atomic_path
+    from lyapest.atomic import atomic_path
 
     out = Path(out_dir)
     figures = render_figures(result)

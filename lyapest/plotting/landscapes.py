@@ -24,7 +24,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, MultipleLocator
 
 from lyapest import systems as _systems
-from lyapest._atomic import atomic_path
+from lyapest.atomic import atomic_path
 from lyapest.landscape import Landscape
 from lyapest.model import GlobalSpectrum
 from lyapest.systems.base import System
