@@ -198,7 +198,7 @@ def compare(
     Parameters
     ----------
     system : System or str
-        One of :data:`ROBOTS`, with the dataset's ``dt``.
+        A robot (:func:`~lyapest.compare.is_robot`), with the dataset's ``dt``.
     dataset : TrajectoryDataset
         Its dimensions, ``dt`` and periodic coordinates must match the system.
     horizon : int, optional
@@ -209,7 +209,9 @@ def compare(
         :func:`lyapest.landscape.default_horizon` (0.4 s for the pendulum and
         the cart-pole, 2 s for the double pendulum: the RL rewards' horizon).
     grid : int, optional
-        Points per landscape axis; default :data:`DEFAULT_GRID`.
+        Points per landscape axis; default the system's ``facts.report_grid``
+        (61 for the one plane of the pendulum and the cart-pole, 41 for the
+        double pendulum's six).
     n_test : int, default=2000
         Held-out states compared (drawn from the held-out episodes).
     test_fraction : float, default=0.1
