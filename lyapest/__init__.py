@@ -10,8 +10,11 @@ The layers, bottom up (see ``docs/architecture.md``):
   spectra from recorded trajectories alone;
 * :mod:`lyapest.embedding`, :mod:`lyapest.classic`, :mod:`lyapest.smoothing`:
   scalar or noisy observations;
+* :mod:`lyapest.estimator`: the estimator protocol that the model
+  (:class:`ModelEstimator`) and the data (:class:`SampleLyapunov`) implement;
 * :mod:`lyapest.landscape`, :mod:`lyapest.compare`, :mod:`lyapest.datasets`:
-  landscapes, model-against-sample reports, built-in datasets.
+  landscapes from any estimator, model-against-sample reports, built-in
+  datasets.
 """
 
 from lyapest import systems
@@ -26,6 +29,7 @@ from lyapest.embedding import (
     false_nearest_neighbors,
     mutual_information_lag,
 )
+from lyapest.estimator import ModelEstimator, SpectrumDiagnostics, SpectrumEstimator
 from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
 from lyapest.local_maps import LocalFit, LocalLinearMaps
 from lyapest.model import GlobalSpectrum, global_spectrum, model_spectrum
@@ -69,6 +73,10 @@ __all__ = [
     "wolf",
     "smooth",
     "estimate_smoothing",
+    # the estimator protocol
+    "SpectrumEstimator",
+    "SpectrumDiagnostics",
+    "ModelEstimator",
     # landscapes
     "Landscape",
     "compute_landscape",
