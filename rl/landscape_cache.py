@@ -52,7 +52,7 @@ from scipy.interpolate import RegularGridInterpolator
 
 import lyapest
 from lyapest.dataset import TrajectoryDataset
-from lyapest.estimator import check_dataset
+from lyapest.estimator import SpectrumEstimator, check_dataset
 from lyapest.grid import resolve_grid, resolve_vary
 from lyapest.landscape import Landscape, compute_landscape
 from lyapest.sample import SampleLyapunov
@@ -353,6 +353,7 @@ def cached_dataset_landscape(
     grid: str | int | Mapping = 41,
     *,
     estimator_params: Mapping | None = None,
+    estimator: SpectrumEstimator | None = None,
     vary: Sequence[str] | None = None,
     cache_dir: str | os.PathLike | None = None,
     chunk_size: int = 4096,
@@ -360,11 +361,12 @@ def cached_dataset_landscape(
 ) -> Landscape:
     """A landscape of spectra estimated from recorded data, computed once.
 
-    :class:`lyapest.SampleLyapunov` is fitted to ``dataset`` and its
-    :meth:`~lyapest.SampleLyapunov.spectrum` (the local predictor iterated
-    over the horizon at zero action) is evaluated at every grid state. The
-    system only names the coordinates and checks the data's layout; its
-    equations are not used.
+    An estimator (:mod:`lyapest.estimator`; by default
+    :class:`lyapest.SampleLyapunov`) is fitted to ``dataset`` and its
+    ``spectrum`` (for SampleLyapunov the local predictor iterated over the
+    horizon at zero action) is evaluated at every grid state by
+    :func:`lyapest.landscape.compute_landscape`. The system only names the
+    coordinates and checks the data's layout; its equations are not used.
 
     Parameters
     ----------
@@ -379,6 +381,10 @@ def cached_dataset_landscape(
     estimator_params : mapping, optional
         Parameters of :class:`lyapest.SampleLyapunov`, completed by
         :func:`sample_estimator_params`.
+    estimator : SpectrumEstimator, optional
+        Another estimator, unfitted, instead of SampleLyapunov (not with
+        ``estimator_params``); it is fitted to ``dataset`` here. Its class and
+        ``repr`` enter the cache key.
     chunk_size : int, default=4096
         Grid states estimated together.
     progress : bool, default=False
@@ -393,18 +399,30 @@ def cached_dataset_landscape(
         If the dataset's ``dt``, dimensions or periods do not match the system.
     """
     check_dataset_matches(system, dataset)
-    params = sample_estimator_params(estimator_params, horizon)
     request = _resolve(system, grid, vary)
-    source = {
-        "kind": "dataset",
-        "dataset": dataset_digest(dataset),
-        "estimator": {k: repr(v) for k, v in sorted(params.items())},
-    }
+    source = {"kind": "dataset", "dataset": dataset_digest(dataset)}
+    if estimator is None:
+        params = sample_estimator_params(estimator_params, horizon)
+        source["estimator"] = {k: repr(v) for k, v in sorted(params.items())}
+        estimator = SampleLyapunov(**params)
+    elif estimator_params is not None:
+        raise ValueError(
+            "give estimator_params (for SampleLyapunov) or estimator, not both: "
+            f"got estimator={estimator!r}"
+        )
+    elif not isinstance(estimator, SpectrumEstimator):
+        raise ValueError(
+            f"estimator={estimator!r} is not an estimator: it needs fit(dataset), "
+            "spectrum(states, action, horizon) and base (lyapest.estimator)"
+        )
+    else:
+        source["estimator"] = f"{type(estimator).__module__}.{type(estimator).__qualname__}"
+        source["estimator_repr"] = repr(estimator)
 
     def compute() -> Landscape:
-        estimator = SampleLyapunov(**params).fit(dataset)
+        fitted = estimator.fit(dataset)
         return request.landscape(
-            system, horizon, spectra=estimator, chunk_size=chunk_size, progress=progress
+            system, horizon, spectra=fitted, chunk_size=chunk_size, progress=progress
         )
 
     return _cached(system, horizon, request, cache_dir, source, compute)
