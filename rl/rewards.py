@@ -73,11 +73,12 @@ import numpy as np
 
 from lyapest.conventions import seconds_to_steps
 from lyapest.dataset import TrajectoryDataset
+from lyapest.datasets import resolve_dataset
 from lyapest.model import model_spectrum
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import max_le, suple
 from lyapest.systems.base import System
-from lyapest.validation import as_actions, as_states
+from lyapest.validation import as_actions, as_states, check_real
 from rl import tasks
 from rl.landscape_cache import (
     PeriodicGridInterpolator,
@@ -176,13 +177,6 @@ class Reward(ABC):
         return f"{type(self).__name__}(system={self.system.name!r})"
 
 
-def _nonnegative(value, name: str) -> float:
-    v = float(value)
-    if not math.isfinite(v) or v < 0:
-        raise ValueError(f"{name}={value!r} must be a finite number >= 0")
-    return v
-
-
 class QuadraticReward(Reward):
     """Negative quadratic cost to upright: ``-(d² + w_v Σ v² + w_a Σ a²)``.
 
@@ -201,8 +195,8 @@ class QuadraticReward(Reward):
         self, system: System, velocity_weight: float = 0.1, action_weight: float = 0.001
     ) -> None:
         super().__init__(system)
-        self.velocity_weight = _nonnegative(velocity_weight, "velocity_weight")
-        self.action_weight = _nonnegative(action_weight, "action_weight")
+        self.velocity_weight = check_real(velocity_weight, "velocity_weight", 0)
+        self.action_weight = check_real(action_weight, "action_weight", 0)
         upright_error(system, np.zeros(system.state_dim))  # fails early without an upright
         self._velocity = np.array([n.endswith("_dot") for n in system.state_names])
 
@@ -392,9 +386,9 @@ class LandscapeReward(Reward):
         system : System
             Names the coordinates and fixes ``dt``; its equations are not used.
         dataset : TrajectoryDataset, str or PathLike
-            The recorded transitions, or a ``.npz``/``.csv`` file of them
-            (:meth:`lyapest.TrajectoryDataset.load`), recorded every
-            ``system.dt``.
+            The recorded transitions, a ``.npz``/``.csv`` file of them or a
+            built-in dataset's name (:func:`lyapest.datasets.resolve_dataset`),
+            recorded every ``system.dt``.
         kind, horizon_seconds, grid, method, cache_dir, progress
             As for :meth:`from_model`.
         estimator_params : mapping, optional
@@ -412,8 +406,7 @@ class LandscapeReward(Reward):
             the system's layout or control step.
         """
         _check_kind(kind)
-        if not isinstance(dataset, TrajectoryDataset):
-            dataset = TrajectoryDataset.load(dataset)
+        dataset = resolve_dataset(dataset)
         horizon = _horizon_steps(system, horizon_seconds)
         grid = tasks.grids(system)[0] if grid is None else grid
         land = cached_dataset_landscape(
