@@ -44,7 +44,7 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from lyapest.dataset import TrajectoryDataset
+from lyapest.dataset import TrajectoryDataset, check_matches
 from lyapest.grid import default_horizon
 from lyapest.model import model_spectrum
 from lyapest.systems.base import System
@@ -55,7 +55,6 @@ __all__ = [
     "SpectrumDiagnostics",
     "ModelEstimator",
     "as_estimator",
-    "check_dataset",
 ]
 
 
@@ -136,52 +135,6 @@ class SpectrumEstimator(Protocol):
         ...
 
 
-def check_dataset(
-    system: System,
-    dataset: TrajectoryDataset,
-    *,
-    needs: str = "but the model steps",
-    hint: str | None = None,
-) -> None:
-    """Raise a ValueError naming the mismatch if the dataset cannot be the system's.
-
-    Checks the state and action dimensions, the time step and which
-    coordinates are periodic: the one dataset-against-system check of the
-    model, the reports, the CLI and the rewards.
-
-    Parameters
-    ----------
-    system : System
-    dataset : TrajectoryDataset
-    needs : str, default="but the model steps"
-        Who needs the system's ``dt``, for the time-step message.
-    hint : str, optional
-        How to fix a time-step mismatch; default: build the system with the
-        dataset's ``dt``.
-    """
-    if not isinstance(dataset, TrajectoryDataset):
-        raise ValueError(f"expected a TrajectoryDataset, got {type(dataset).__name__}")
-    if dataset.state_dim != system.state_dim or dataset.action_dim != system.action_dim:
-        raise ValueError(
-            f"the dataset has {dataset.state_dim} state and {dataset.action_dim} action "
-            f"coordinate(s), but {system.name} has {system.state_dim} "
-            f"({', '.join(system.state_names)}) and {system.action_dim} "
-            f"({', '.join(system.action_names)}): is it a recording of another system?"
-        )
-    if not math.isclose(dataset.dt, system.dt, rel_tol=1e-9):
-        hint = f"build the system with dt={dataset.dt:g}" if hint is None else hint
-        raise ValueError(
-            f"the dataset was recorded every {dataset.dt:g} s, {needs} dt={system.dt:g} s; {hint}"
-        )
-    mine = [p is not None for p in dataset.periods]
-    theirs = [p is not None for p in system.periods]
-    if mine != theirs:
-        raise ValueError(
-            f"the dataset's periodic coordinates {mine} differ from {system.name}'s {theirs} "
-            f"({', '.join(system.state_names)}); give periods= when building the dataset"
-        )
-
-
 class ModelEstimator(BaseEstimator):
     """The exact truncated spectra of a system's equations, as an estimator.
 
@@ -253,7 +206,7 @@ class ModelEstimator(BaseEstimator):
         ):
             raise ValueError(f"base={self.base!r} must be a positive number other than 1")
         if dataset is not None:
-            check_dataset(self.system, dataset)
+            check_matches(self.system, dataset)
         self.state_dim_ = self.system.state_dim
         self.action_dim_ = self.system.action_dim
         self.dt_ = float(self.system.dt)

@@ -51,8 +51,8 @@ import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
 import lyapest
-from lyapest.dataset import TrajectoryDataset
-from lyapest.estimator import SpectrumEstimator, check_dataset
+from lyapest.dataset import TrajectoryDataset, check_matches
+from lyapest.estimator import SpectrumEstimator
 from lyapest.grid import resolve_grid, resolve_vary
 from lyapest.landscape import Landscape, compute_landscape
 from lyapest.sample import SampleLyapunov
@@ -62,7 +62,6 @@ __all__ = [
     "PeriodicGridInterpolator",
     "cached_model_landscape",
     "cached_dataset_landscape",
-    "check_dataset_matches",
     "sample_estimator_params",
     "dataset_digest",
     "default_cache_dir",
@@ -398,7 +397,7 @@ def cached_dataset_landscape(
     ValueError
         If the dataset's ``dt``, dimensions or periods do not match the system.
     """
-    check_dataset_matches(system, dataset)
+    check_matches(system, dataset, purpose="the reward")
     request = _resolve(system, grid, vary)
     source = {"kind": "dataset", "dataset": dataset_digest(dataset)}
     if estimator is None:
@@ -436,25 +435,6 @@ def sample_estimator_params(params: Mapping | None, horizon: int) -> dict:
     chunk. ``horizon`` is always the landscape's.
     """
     return {"on_degenerate": "ignore", **dict(params or {}), "horizon": horizon}
-
-
-def check_dataset_matches(system: System, dataset: TrajectoryDataset) -> None:
-    """Raise a ValueError unless ``dataset`` was recorded in ``system``'s layout.
-
-    :func:`lyapest.estimator.check_dataset`, with the reward's reason for the
-    control step.
-
-    Parameters
-    ----------
-    system : System
-    dataset : TrajectoryDataset
-    """
-    check_dataset(
-        system,
-        dataset,
-        needs="the reward needs the control step",
-        hint="record it with the environment's step",
-    )
 
 
 def grid_box(system: System, grid: str | int | Mapping = 41) -> tuple[np.ndarray, np.ndarray]:

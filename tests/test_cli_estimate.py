@@ -61,4 +61,4 @@ def test_estimate_accepts_a_builtin_dataset_name(capsys):
     # A forced pendulum near rest: area-preserving dynamics, exponents of opposite sign.
     assert len(values) == 2 and abs(sum(values)) < 0.1, values
     assert main(["estimate", "no-such-data"]) == 1
-    assert "not a built-in dataset (built-in: pendulum-rest, " in capsys.readouterr().err
+    assert "nor a built-in dataset (pendulum-rest, " in capsys.readouterr().err

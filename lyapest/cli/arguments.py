@@ -166,17 +166,12 @@ def _load_dataset(
     """
     from lyapest import datasets as builtin
 
+    dataset = builtin.resolve_dataset(spec, name=option)  # a file wins over a built-in name
     path = Path(spec)
     if path.is_file():
         info = {"name": path.stem, "path": str(path), "sha256": builtin.file_digest(path)}
-        return TrajectoryDataset.load(path), info, _recorded_kind(path)
-    key = spec.strip().lower().replace("double-pendulum", "double_pendulum")
-    if key not in builtin.BUILTIN:
-        raise ValueError(
-            f"{option} {spec!r}: no such file, and not a built-in dataset (built-in: "
-            f"{', '.join(builtin.builtin_names())})"
-        )
-    entry = builtin.BUILTIN[key]
+        return dataset, info, _recorded_kind(path)
+    entry = builtin.find_builtin(spec)
     if system is not None and entry.recipe.system != system:
         raise UsageError(
             f"{option} {entry.name} is a recording of {entry.recipe.system}, not {system}"
@@ -187,4 +182,4 @@ def _load_dataset(
         "sha256": entry.sha256,
         "recipe": entry.recipe.describe(),
     }
-    return builtin.load_builtin(entry.name), info, entry.recipe.start
+    return dataset, info, entry.recipe.start

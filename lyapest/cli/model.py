@@ -287,12 +287,12 @@ def _run_landscape(args: argparse.Namespace) -> int:
 
 def _fitted_sample(args: argparse.Namespace, system, horizon: int):
     """SampleLyapunov fitted to ``--dataset``, the estimator of a landscape from data."""
-    from lyapest.estimator import check_dataset
+    from lyapest.dataset import check_matches
     from lyapest.sample import SampleLyapunov
 
     dataset, _, _ = _load_dataset(args.dataset, "--dataset", system.name)
     try:
-        check_dataset(system, dataset)
+        check_matches(system, dataset)
     except ValueError as exc:
         raise UsageError(f"--dataset: {exc}") from None
     # Grid states far from the data give degenerate fits by design: counted, not warned.

@@ -78,7 +78,6 @@ from lyapest.compare.coverage import (
 )
 from lyapest.compare.metrics import error_metrics, path_separation
 from lyapest.compare.report import render_html, render_markdown, write_report
-from lyapest.estimator import check_dataset
 
 __all__ = [
     "is_robot",
@@ -88,7 +87,6 @@ __all__ = [
     "PlaneComparison",
     "Comparison",
     "compare",
-    "check_dataset",
     "coverage_summary",
     "energy_ratio",
     "distance_to_upright",
