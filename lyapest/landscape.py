@@ -485,6 +485,18 @@ def _run_jobs(jobs: Sequence[_Job], chunk_size, executor, update, diagnostics: b
     return spectra, joined
 
 
+def _evaluate(jobs, chunk_size, executor, progress, desc: str, diagnostics: bool) -> list:
+    """Landscapes (or ``(Landscape, SpectrumDiagnostics)`` pairs) of jobs, with progress."""
+    chunk_size = positive_int(chunk_size, "chunk_size")
+    update, close = _progress_callback(progress, sum(math.prod(j.shape) for j in jobs), desc)
+    try:
+        values, diags = _run_jobs(jobs, chunk_size, executor, update, diagnostics)
+    finally:
+        close()
+    lands = [job.result(v) for job, v in zip(jobs, values, strict=True)]
+    return list(zip(lands, diags, strict=True)) if diagnostics else lands
+
+
 def compute_landscape(
     system: System | str,
     grid: str | int | Mapping = DEFAULT_POINTS,
@@ -567,15 +579,8 @@ def compute_landscape(
     True
     """
     job = _make_job(system, grid, horizon, vary, at, action, base, max_states, spectra)
-    chunk_size = positive_int(chunk_size, "chunk_size")
-    update, close = _progress_callback(progress, math.prod(job.shape), f"{job.system.name}")
-    try:
-        (values,), diags = _run_jobs([job], chunk_size, executor, update, return_diagnostics)
-    finally:
-        close()
-    if return_diagnostics:
-        return job.result(values), diags[0]
-    return job.result(values)
+    (out,) = _evaluate([job], chunk_size, executor, progress, job.system.name, return_diagnostics)
+    return out
 
 
 def pairwise_landscapes(
@@ -613,15 +618,9 @@ def pairwise_landscapes(
         _make_job(system, grid, horizon, pair, at, action, base, _MAX_STATES, spectra)
         for pair in itertools.combinations(range(system.state_dim), 2)
     ]
-    chunk_size = positive_int(chunk_size, "chunk_size")
-    total = sum(math.prod(job.shape) for job in jobs)
-    update, close = _progress_callback(progress, total, f"{system.name} planes")
-    try:
-        values, diags = _run_jobs(jobs, chunk_size, executor, update, return_diagnostics)
-        lands = [job.result(v) for job, v in zip(jobs, values, strict=True)]
-        return list(zip(lands, diags, strict=True)) if return_diagnostics else lands
-    finally:
-        close()
+    return _evaluate(
+        jobs, chunk_size, executor, progress, f"{system.name} planes", return_diagnostics
+    )
 
 
 # -- Dask ----------------------------------------------------------------------
