@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import partial
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -48,7 +49,7 @@ from lyapest.dataset import TrajectoryDataset, check_matches
 from lyapest.grid import default_horizon
 from lyapest.model import model_spectrum
 from lyapest.systems.base import System
-from lyapest.validation import positive_int
+from lyapest.validation import check_int, check_real, validate_params
 
 __all__ = [
     "SpectrumEstimator",
@@ -161,6 +162,13 @@ class ModelEstimator(BaseEstimator):
     dt_ : float
     """
 
+    #: Parameter limits, declared once (:func:`lyapest.validation.validate_params`).
+    PARAM_CHECKS = {
+        "horizon": partial(check_int, low=1, allow_none=True),
+        "chunk_size": partial(check_int, low=1, allow_none=True),
+        "base": partial(check_real, low=0, low_inclusive=False, allow_none=True),
+    }
+
     def __init__(
         self,
         system: System,
@@ -197,13 +205,8 @@ class ModelEstimator(BaseEstimator):
             raise ValueError(
                 f"system={self.system!r} must be a System, e.g. lyapest.systems.get('pendulum')"
             )
-        if self.horizon is not None:
-            positive_int(self.horizon, "horizon")
-        if self.chunk_size is not None:
-            positive_int(self.chunk_size, "chunk_size")
-        if self.base is not None and not (
-            math.isfinite(self.base) and self.base > 0 and self.base != 1
-        ):
+        validate_params(self.get_params(), self.PARAM_CHECKS)
+        if self.base is not None and self.base == 1:
             raise ValueError(f"base={self.base!r} must be a positive number other than 1")
         if dataset is not None:
             check_matches(self.system, dataset)
@@ -278,6 +281,8 @@ def as_estimator(
     if spectra is None:
         if base is not None:
             base = float(base)
+            if not (math.isfinite(base) and base > 0 and base != 1):
+                raise ValueError(f"base={base!r} must be a positive number other than 1")
         return ModelEstimator(system, base=base).fit()
     if not isinstance(spectra, SpectrumEstimator):
         raise ValueError(
