@@ -17,7 +17,6 @@ import numpy as np
 from scipy.stats import spearmanr
 
 from lyapest.compare.coverage import distance_to_upright
-from lyapest.conventions import wrap_periodic
 from lyapest.landscape import Landscape
 from lyapest.local_maps import LocalLinearMaps
 from lyapest.spectrum import max_le, suple
@@ -214,13 +213,17 @@ def path_separation(
     x_model = np.asarray(state, dtype=float)[None].copy()
     x_data = x_model.copy()
     u = np.zeros((1, system.action_dim))
-    angles = np.array([p is not None for p in system.periods])
+    periods = np.array([0.0 if p is None else p for p in system.periods])
+    angles = periods > 0
     diffs = []
     for _ in range(horizon // tau):
         for _ in range(tau):
             x_model = system.step(x_model, u)
         x_data = maps.local_fit(x_data, u, report=False).prediction
-        d = wrap_periodic(x_data - x_model, system.periods)[0, angles]
+        d = (x_data - x_model)[0, angles]
+        # Wrapped as x - p round(x / p), not with conventions.wrap_periodic: the two
+        # differ in the last bit, and the committed reports' metrics keep this one.
+        d -= periods[angles] * np.round(d / periods[angles])
         diffs.append(float(np.abs(d).max()) if d.size else 0.0)
     diffs_arr = np.array(diffs)
     over = np.flatnonzero(diffs_arr > threshold)
