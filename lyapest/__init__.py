@@ -12,8 +12,11 @@ The layers, bottom up (see ``docs/architecture.md``):
   spectra from recorded trajectories alone;
 * :mod:`lyapest.embedding`, :mod:`lyapest.classic`, :mod:`lyapest.smoothing`:
   scalar or noisy observations;
+* :mod:`lyapest.estimator`: the estimator protocol that the model
+  (:class:`ModelEstimator`) and the data (:class:`SampleLyapunov`) implement;
 * :mod:`lyapest.landscape`, :mod:`lyapest.compare`, :mod:`lyapest.datasets`:
-  landscapes, model-against-sample reports, built-in datasets.
+  landscapes from any estimator, model-against-sample reports, built-in
+  datasets.
 """
 
 from lyapest import systems
@@ -29,6 +32,7 @@ from lyapest.embedding import (
     false_nearest_neighbors,
     mutual_information_lag,
 )
+from lyapest.estimator import ModelEstimator, SpectrumDiagnostics, SpectrumEstimator
 from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
 from lyapest.local_maps import LocalFit, LocalLinearMaps
 from lyapest.minari import from_minari
@@ -76,6 +80,10 @@ __all__ = [
     # conventions
     "wrap_periodic",
     "seconds_to_steps",
+    # the estimator protocol
+    "SpectrumEstimator",
+    "SpectrumDiagnostics",
+    "ModelEstimator",
     # landscapes
     "Landscape",
     "compute_landscape",

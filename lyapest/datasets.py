@@ -357,7 +357,7 @@ def resolve_dataset(
         return load_builtin(entry.name, verify=verify)
     text = str(spec)
     if path.is_dir():
-        raise ValueError(f"{name}={text!r} is a folder, not a .npz/.csv dataset file")
+        raise ValueError(f"{name}={text!r} is a folder, not a dataset file (.npz or .csv)")
     if path.suffix in (".npz", ".csv") or os.sep in text or "/" in text:
         raise ValueError(f"{name}={text!r}: no such file")
     raise ValueError(

@@ -94,8 +94,8 @@ CLI_ROWS = {
     "folder as data file": (["estimate", "{d}/folder.npz"], 1, "is a folder, not a dataset"),
     "folder as compare dataset": (
         ["compare", "--system", "pendulum", "--dataset", "{d}/folder.npz", "--quiet"],
-        2,
-        "is a folder, not a .npz/.csv dataset",
+        1,
+        "is a folder, not a dataset file",
     ),
     "--out is a folder": (
         ["estimate", "{d}/henon.npz", "--out", "{d}/outdir"],
@@ -256,7 +256,7 @@ def test_landscape_says_when_it_replaces_earlier_outputs(tmp_path, capsys):
 
 
 def test_compare_help_lists_only_the_systems_it_accepts(capsys):
-    from lyapest.compare import ROBOTS
+    from lyapest.compare import robot_names
 
     assert main(["compare", "--help"]) == 0
     (line,) = [
@@ -264,4 +264,4 @@ def test_compare_help_lists_only_the_systems_it_accepts(capsys):
         for ln in capsys.readouterr().out.splitlines()
         if "--system NAME " in ln and "one of: " in ln
     ]
-    assert line.split("one of: ")[1].split(", ") == list(ROBOTS)
+    assert line.split("one of: ")[1].split(", ") == list(robot_names())

@@ -17,18 +17,22 @@ from lyapest import compare as cmp
 from lyapest.cli import main
 from lyapest.compare import (
     Coverage,
+    PlaneComparison,
     compare,
     distance_to_upright,
     energy_ratio,
     error_metrics,
-    predict_with_diagnostics,
     write_report,
 )
+from lyapest.compare import metrics as cmp_metrics
+from lyapest.compare import report as cmp_report
 from lyapest.datasets import record_exploration
 from lyapest.landscape import compute_landscape
+from lyapest.plotting.reports import FIGURES as FIGURE_FILES
+from lyapest.sample import predictor_spectra
 
 PEND = systems.get("pendulum", dt=0.1, substeps=10)
-FIGURES = sorted(cmp._FIGURES.values())
+FIGURES = sorted(FIGURE_FILES.values())
 
 
 def _random_pendulum(n_episodes=60, n_steps=60, seed=0):
@@ -67,7 +71,7 @@ def report_dir(result, tmp_path_factory):
 
 # -- physical measures ------------------------------------------------------------------
 def test_energy_and_distance_to_upright_are_zero_and_one_where_they_should_be():
-    for name in cmp.ROBOTS:
+    for name in cmp.robot_names():
         system = systems.get(name)
         up = system.upright
         assert energy_ratio(system, up[None])[0] == pytest.approx(1.0)
@@ -109,16 +113,18 @@ def test_error_metrics_against_known_offsets():
 
 
 # -- the estimate with diagnostics is SampleLyapunov.spectrum ---------------------------------
-def test_predict_with_diagnostics_is_the_estimators_spectrum(small):
+def test_spectrum_with_diagnostics_is_the_estimators_spectrum(small):
     est = SampleLyapunov(horizon=10, on_degenerate="ignore").fit(small)
     states = small.states[::97]
     expected = est.spectrum(states)
-    via_est, diag = predict_with_diagnostics(est, states, 10)
+    via_est, diag = est.spectrum(states, return_diagnostics=True)
     maps = LocalLinearMaps(**est.maps_.get_params()).fit(small)
-    via_maps, _ = predict_with_diagnostics(maps, states, 10)
+    via_maps = predictor_spectra(maps, states, None, 10)
     np.testing.assert_array_equal(via_est, expected)
     np.testing.assert_array_equal(via_maps, expected)
-    assert np.all(np.isnan(diag["coverage_ratio"])) and not diag["degenerate"].any()
+    # The path starts at the states themselves; no coverage without a Coverage.
+    assert diag.path.shape == (states.shape[0], 10, 2) and not diag.degenerate.any()
+    np.testing.assert_array_equal(diag.path[:, 0], states)
 
 
 # -- the comparison ---------------------------------------------------------------------------
@@ -166,8 +172,8 @@ def test_rest_start_data_do_not_cover_upright():
 
 def test_grid_cells_wrap_on_a_full_period():
     land = compute_landscape(PEND, 5, 2, vary=("theta", "theta_dot"))
-    assert cmp._grid_cells(land, PEND, (0, 2), (4, 2)) == 0  # theta = 0 and 2 pi
-    assert cmp._grid_cells(land, PEND, (0, 0), (3, 4)) == 4  # theta_dot does not wrap
+    assert cmp_metrics._grid_cells(land, PEND, (0, 2), (4, 2)) == 0  # theta = 0 and 2 pi
+    assert cmp_metrics._grid_cells(land, PEND, (0, 0), (3, 4)) == 4  # theta_dot does not wrap
 
 
 def test_argmax_distance_counts_mirror_images_of_the_model_maximum():
@@ -179,8 +185,8 @@ def test_argmax_distance_counts_mirror_images_of_the_model_maximum():
     sample_spectra[6, 6, 0] = 4.0  # one cell from the second tie, far from the first
     sample = dataclasses.replace(land, spectra=sample_spectra)
     ones = np.ones(land.shape)
-    pc = cmp.PlaneComparison(model, sample, ones > 0, ones, ones, ones, ones < 0)
-    c = cmp._analyse_plane(pc, PEND)["covered"]
+    pc = PlaneComparison(model, sample, ones > 0, ones, ones, ones, ones < 0)
+    c = cmp_metrics._analyse_plane(pc, PEND)["covered"]
     assert c["model_argmax_ties"] == 2 and c["distance_cells"] == 1
     assert c["model_shortfall"] == pytest.approx(1.0)  # the model is 0 at the sample's max
 
@@ -220,8 +226,8 @@ def test_a_failure_while_rendering_writes_nothing(result, tmp_path, monkeypatch)
     def boom(*_):
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr(cmp, "render_figures", lambda _: dict.fromkeys(FIGURES, b"png"))
-    monkeypatch.setattr(cmp, "render_html", boom)
+    monkeypatch.setattr(cmp_report, "render_figures", lambda _: dict.fromkeys(FIGURES, b"png"))
+    monkeypatch.setattr(cmp_report, "render_html", boom)
     (tmp_path / "keep.txt").write_text("mine")
     with pytest.raises(RuntimeError):
         write_report(result, tmp_path)

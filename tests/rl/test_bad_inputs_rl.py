@@ -54,7 +54,7 @@ ROWS = {
         [*TRAIN, "--reward", "suple", "--source", "dataset", "--dataset", "{d}/folder.npz"]
         + ["--run-dir", "{d}/run-folder"],
         1,
-        "is a folder, not a .npz/.csv dataset file",
+        "is a folder, not a dataset file",
     ),
     "steps <= learning_starts": (
         [*TRAIN, "--reward", "quadratic", "--steps", "500", "--run-dir", "{d}/run-short"],
