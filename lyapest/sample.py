@@ -219,7 +219,8 @@ class SampleLyapunov(BaseEstimator):
     jacobians_ : ndarray of shape (N, n, n)
         Estimated ``evolution_steps``-step Jacobians at the fitted samples.
     fit_diagnostics_ : LocalFit
-        Diagnostics of those fits.
+        Diagnostics of those fits. With ``on_degenerate="ignore"`` both are
+        computed on first use (:meth:`spectrum` does not need them).
     state_dim_, action_dim_ : int
     dt_ : float
 
@@ -311,15 +312,32 @@ class SampleLyapunov(BaseEstimator):
         map_params = {k: params[k] for k in _MAP_PARAMS}
         map_params["order"] = self.order_
         maps = LocalLinearMaps(**map_params).fit(dataset)
-        fit = maps.along(dataset)
         self.maps_ = maps
-        self.jacobians_ = fit.A
-        self.fit_diagnostics_ = fit
         self.state_dim_ = dataset.state_dim
         self.action_dim_ = dataset.action_dim
         self.dt_ = dataset.dt
         self._dataset = dataset
+        # The fits along the data cost as much as the spectra of a landscape and only the
+        # along-data products read them: with nothing to report (on_degenerate="ignore")
+        # they wait for their first use; otherwise the fit reports degenerate data now.
+        self._along = None if self.on_degenerate == "ignore" else maps.along(dataset)
         return self
+
+    @property
+    def fit_diagnostics_(self) -> LocalFit:
+        """Diagnostics of the local fits at the fitted samples (one row per sample).
+
+        Computed by :meth:`fit`, or on first use when ``on_degenerate="ignore"``.
+        """
+        check_is_fitted(self, "maps_")
+        if self._along is None:
+            self._along = self.maps_.along(self._dataset)
+        return self._along
+
+    @property
+    def jacobians_(self) -> np.ndarray:
+        """Estimated Jacobians at the fitted samples, shape (N, n, n)."""
+        return self.fit_diagnostics_.A
 
     # -- truncated spectra along recorded data ------------------------------------
     def _jacobians_for(self, dataset) -> tuple[TrajectoryDataset, LocalFit]:

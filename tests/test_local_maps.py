@@ -2,11 +2,19 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from scipy.spatial import cKDTree
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 
 from lyapest import LocalLinearMaps, TrajectoryDataset, record, systems
-from lyapest.local_maps import KERNELS, default_n_neighbors, n_coefficients
+from lyapest.local_maps import (
+    KERNELS,
+    _centred_lstsq,
+    _GhostTree,
+    _svd_lstsq,
+    default_n_neighbors,
+    n_coefficients,
+)
 
 A_TRUE = np.array([[0.9, 0.2, 0.0], [-0.1, 0.7, 0.3], [0.0, 0.05, -0.5]])
 B_TRUE = np.array([[0.0], [1.0], [0.5]])
@@ -260,3 +268,54 @@ def test_theiler_window_too_wide():
     maps = LocalLinearMaps(n_neighbors=5, theiler_window=20).fit(ds)
     with pytest.raises(ValueError, match="theiler_window=20 leaves fewer than n_neighbors=5"):
         maps.along()
+
+
+# -- fast paths against their references ---------------------------------------------
+def _weighted_designs(rng, batch, k, q, n, rank=None):
+    xc = rng.normal(size=(batch, k, q))
+    if rank is not None:  # the last columns are combinations of the first: rank-deficient
+        xc[..., rank:] = xc[..., :rank] @ rng.normal(size=(rank, q - rank))
+    return xc, rng.normal(size=(batch, k, n))
+
+
+@pytest.mark.parametrize("ridge", [0.0, 1e-6])
+def test_qr_solution_matches_the_truncated_svd(ridge):
+    rng = np.random.default_rng(0)
+    full = _weighted_designs(rng, 40, 30, 14, 3)
+    thin = _weighted_designs(rng, 10, 30, 14, 3, rank=9)
+    xc = np.concatenate([full[0], thin[0]])
+    yc = np.concatenate([full[1], thin[1]])
+    xc[5, :, 2] *= 1e-9  # badly scaled column: falls back to the SVD
+    coef, rank, sing_lin = _centred_lstsq(xc, yc, 4, ridge)
+    ref_coef, ref_rank, ref_sing = _svd_lstsq(xc, yc, 4, ridge)
+    np.testing.assert_array_equal(rank, ref_rank)
+    assert ridge > 0 or np.all(rank[40:] == 9)
+    np.testing.assert_allclose(coef, ref_coef, rtol=1e-9, atol=1e-9 * np.abs(ref_coef).max())
+    np.testing.assert_allclose(sing_lin, ref_sing, rtol=1e-12)
+    # Independent check of the well-conditioned rows: numpy's least squares.
+    for i in set(range(40)) - {5}:
+        aug_x = np.vstack([xc[i], np.sqrt(ridge) * np.eye(14)])
+        aug_y = np.vstack([yc[i], np.zeros((14, 3))])
+        ref = np.linalg.lstsq(aug_x, aug_y, rcond=None)[0]
+        np.testing.assert_allclose(coef[i], ref, rtol=1e-9, atol=1e-12)
+
+
+def test_ghost_tree_finds_the_periodic_neighbours():
+    rng = np.random.default_rng(1)
+    box = np.array([2.0, 0.0, 3.0])
+    z = rng.uniform(0, 1, size=(3000, 3)) * np.where(box > 0, box, 1.0)
+    periodic = cKDTree(z, boxsize=np.where(box > 0, box, 0.0))
+    ghost = _GhostTree(z, box, periodic)
+    # Queries at the seams, in the middle, and far outside the data (the fallback).
+    q = np.vstack(
+        [
+            rng.uniform(0, 1, size=(300, 3)) * np.where(box > 0, box, 1.0),
+            [[1e-9, 0.5, 2.999999], [1.999999, 0.1, 0.0], [0.0, 0.0, 0.0]],
+            [[1.0, 40.0, 1.5]],
+        ]
+    )
+    for k in (1, 7, 40):
+        dist, idx = ghost.query(q, k)
+        ref_dist, ref_idx = periodic.query(q, k)
+        np.testing.assert_array_equal(idx, ref_idx.reshape(len(q), k))
+        np.testing.assert_allclose(dist, ref_dist.reshape(len(q), k), rtol=1e-12, atol=1e-15)

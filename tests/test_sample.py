@@ -1,3 +1,5 @@
+from itertools import combinations_with_replacement
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -253,3 +255,68 @@ def test_degenerate_data_warn_once_and_never_give_nan():
         SampleLyapunov(horizon=5, on_degenerate="raise").fit(ds)
     along = est.spectra_along()
     assert along.degenerate[along.valid].all() and not np.any(np.isnan(along.spectra))
+
+
+# -- the iterated predictor against a per-state reference ----------------------------------
+def _reference_local_map(est, ds, x, u):
+    """One local fit by loops and np.linalg.lstsq (brute-force neighbours, intercept column)."""
+    maps = est.maps_
+    tr = ds.transitions()
+    diff = (np.hstack([tr.states, tr.actions]) - np.r_[x, u]) / maps.scale_
+    box = maps.boxsize_
+    per = box > 0
+    diff[:, per] -= box[per] * np.round(diff[:, per] / box[per])
+    dist = np.sqrt((diff**2).sum(axis=1))
+    nn = np.argsort(dist, kind="stable")[: maps.n_neighbors_]
+    h = dist[nn[-1]]
+    unit = diff[nn] / h
+    columns = [np.ones(nn.size)]
+    for degree in range(1, est.order_ + 1):
+        for combo in combinations_with_replacement(range(unit.shape[1]), degree):
+            columns.append(np.prod(unit[:, list(combo)], axis=1))
+    design = np.column_stack(columns)
+    n = ds.state_dim
+    disp = maps._wrap_diff(tr.next_states[nn] - tr.states[nn])
+    target = disp + diff[nn, :n] * maps.scale_[:n]
+    sw = np.sqrt(np.clip(1.0 - (dist[nn] / h) ** 3, 0.0, None) ** 3)[:, None]
+    coef = np.linalg.lstsq(design * sw, target * sw, rcond=None)[0]
+    a = coef[1 : 1 + n].T / (h * maps.scale_[:n])
+    return a, maps._wrap_state(x + coef[0])
+
+
+def _reference_spectrum(est, ds, x, horizon):
+    """The iterated predictor state by state, one numpy QR per step."""
+    u = np.zeros(ds.action_dim)
+    q, total = np.eye(ds.state_dim), np.zeros(ds.state_dim)
+    for _ in range(horizon):
+        a, x = _reference_local_map(est, ds, x, u)
+        q, r = np.linalg.qr(a @ q)
+        total += np.log(np.abs(np.diag(r)))
+    return np.sort(total / (horizon * ds.dt))[::-1]
+
+
+@pytest.mark.parametrize("order", [1, None])
+def test_spectrum_matches_a_per_state_reference(order):
+    pend = systems.get("pendulum", dt=0.1, substeps=10)
+    rng = np.random.default_rng(3)
+    starts = np.column_stack([rng.uniform(-np.pi, np.pi, 40), rng.uniform(-5, 5, 40)])
+    ds = record(pend, starts, 60, action_scale=1.0, seed=4)
+    est = SampleLyapunov(horizon=6, order=order).fit(ds)
+    # Starts on both sides of the angle seam and inside the data.
+    states = np.array([[np.pi - 0.02, 0.5], [-np.pi + 0.02, -1.0], [0.4, 2.0], [-1.0, -3.0]])
+    got = est.spectrum(states)
+    for i, x in enumerate(states):
+        np.testing.assert_allclose(
+            got[i], _reference_spectrum(est, ds, x, 6), rtol=1e-8, atol=1e-8
+        )
+
+
+def test_fits_along_the_data_wait_for_their_first_use_when_nothing_is_reported(linear_case):
+    _, ds = linear_case
+    eager = SampleLyapunov(horizon=5, on_degenerate="warn").fit(ds)
+    lazy = SampleLyapunov(horizon=5, on_degenerate="ignore").fit(ds)
+    assert lazy._along is None and eager._along is not None
+    np.testing.assert_array_equal(lazy.spectrum([[0.1, 0.2]]), eager.spectrum([[0.1, 0.2]]))
+    np.testing.assert_array_equal(lazy.jacobians_, eager.jacobians_)
+    np.testing.assert_array_equal(lazy.spectra_along().spectra, eager.spectra_along().spectra)
+    assert not hasattr(clone(lazy), "jacobians_")

@@ -1,0 +1,295 @@
+"""Spectra from data at arbitrary states (issue 13): before and after, against the model.
+
+All in one run, on the committed double-pendulum recording
+``double_pendulum-random`` (180 000 transitions, 0.1 s control step) at
+horizon 10 steps (1 s):
+
+1. ``SampleLyapunov.spectrum`` per state: the implementation before issue 13
+   (kept below as :class:`BeforeLocalMaps`: neighbours from the periodic
+   cKDTree, every local fit by a truncated SVD) against today's (ghost-padded
+   plain KD-tree, QR where the design is provably well conditioned), on the
+   same states, with the largest difference of the spectra; and the model's
+   cost per state (:func:`lyapest.model_spectrum`) beside them.
+2. The 31⁴ landscape from data against the model's: both timed on states
+   drawn uniformly from the 31⁴ grid (a full grid takes minutes) and
+   extrapolated to its 923 521 states.
+3. An online refit's reward landscape (15⁴ grid, :data:`rl.rewards.ONLINE_GRIDS`)
+   on a 180 000-transition buffer: the fit plus the landscape, before
+   (the fit computed the local maps at every recorded sample, which a
+   landscape never reads) and after, on a slice of the grid, extrapolated.
+4. The alternative of issue 13: fit the local maps once at the recorded
+   states and reuse the nearest one (its Jacobian, its prediction moved to
+   the query to first order). Speed and SuPLE against the model at held-out
+   recorded states, beside the per-query local fits.
+5. Accuracy unchanged: SuPLE before and after at 500 states of every
+   committed dataset.
+
+The machine may be shared: the load average is printed with the timings, and
+ratios within this run are what count.
+
+Run:  PYTHONPATH=. .venv/bin/python benchmarks/bench_data_spectrum.py [--states 1000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import os
+import sys
+import time
+
+import numpy as np
+from scipy.stats import spearmanr
+
+from lyapest import SampleLyapunov, TrajectoryDataset, model_spectrum
+from lyapest.datasets import BUILTIN, builtin_names, load_builtin
+from lyapest.landscape import reference_state, resolve_grid
+from lyapest.local_maps import KERNELS, LocalFit, LocalLinearMaps, _polynomial_features
+from lyapest.spectrum import accumulate_log_stretch, suple, to_rate
+
+HORIZON = 10
+LANDSCAPE_POINTS = 31
+ONLINE_POINTS = 15
+_RCOND = 1e-13
+
+
+class BeforeLocalMaps(LocalLinearMaps):
+    """The local fits as they were before issue 13: the baseline of this benchmark.
+
+    Neighbours from the periodic cKDTree, one truncated SVD per
+    neighbourhood (plus one of the linear columns for the condition number).
+    """
+
+    def _neighbours(self, zq, episode, time):
+        k = self.n_neighbors_
+        w = self.theiler_window
+        use_theiler = episode is not None and w is not None
+        n_query = min(k + (2 * w + 1 if use_theiler else 0), self.n_samples_fit_)
+        dist, idx = self.tree_.query(zq, k=n_query)
+        dist, idx = dist.reshape(len(zq), n_query), idx.reshape(len(zq), n_query)
+        if not use_theiler:
+            return dist[:, :k], idx[:, :k]
+        excluded = (self._episode[idx] == episode[:, None]) & (
+            np.abs(self._time[idx] - time[:, None]) <= w
+        )
+        order = np.argsort(excluded, axis=1, kind="stable")[:, :k]
+        return np.take_along_axis(dist, order, 1), np.take_along_axis(idx, order, 1)
+
+    def _fit_chunk(self, x, u, episode, time) -> LocalFit:
+        n, d = self.state_dim_, self.n_features_
+        zq = self._to_tree_coords(np.hstack([x, u]), self.scale_, self.boxsize_)
+        dist, idx = self._neighbours(zq, episode, time)
+        radius = dist[:, -1]
+        h = np.maximum(radius, np.finfo(float).tiny)
+        dz = self._z[idx] - zq[:, None, :]
+        box = self.boxsize_
+        periodic = box > 0
+        dz[..., periodic] -= box[periodic] * np.round(dz[..., periodic] / box[periodic])
+        unit = dz / h[:, None, None]
+        design = _polynomial_features(unit, self.order)
+        target = self._displacement[idx] + dz[..., :n] * self.scale_[:n]
+        weights = KERNELS[self.kernel](np.minimum(dist / (h[:, None] * (1 + 1e-12)), 1.0))
+        weights = np.where(radius[:, None] > 0, weights, 1.0)
+        omega = weights / weights.sum(axis=1, keepdims=True)
+        x_mean = (omega[:, None, :] @ design)[:, 0, :]
+        y_mean = (omega[:, None, :] @ target)[:, 0, :]
+        root = np.sqrt(omega)[..., None]
+        xc = root * (design - x_mean[:, None, :])
+        yc = root * (target - y_mean[:, None, :])
+        u_svd, sing, vt = np.linalg.svd(xc, full_matrices=False)
+        keep = sing > _RCOND * sing[:, :1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            filt = np.where(keep, sing / (sing**2 + self.ridge), 0.0)
+        sing_lin = sing if self.order == 1 else np.linalg.svd(xc[..., :d], compute_uv=False)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            condition = np.where(sing_lin[:, -1] > 0, sing_lin[:, 0] / sing_lin[:, -1], np.inf)
+        coef = vt.transpose(0, 2, 1) @ (filt[..., None] * (u_svd.transpose(0, 2, 1) @ yc))
+        intercept = y_mean - (x_mean[:, None, :] @ coef)[:, 0, :]
+        resid = yc - xc @ coef
+        residual = np.sqrt((resid**2).sum(axis=(1, 2)))
+        spread = np.sqrt((yc**2).sum(axis=(1, 2)))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            relative = np.where(spread > 0, residual / spread, 0.0)
+        slopes = coef[:, :d, :].transpose(0, 2, 1) / (h[:, None, None] * self.scale_)
+        return LocalFit(
+            A=slopes[:, :, :n],
+            B=slopes[:, :, n:],
+            prediction=self._wrap_state(x + intercept),
+            residual=residual,
+            relative_residual=relative,
+            condition=condition,
+            rank=keep.sum(axis=1),
+            radius=radius,
+            degenerate=(radius <= 0) | ~(condition <= self.max_condition),
+        )
+
+
+def before_maps(maps: LocalLinearMaps) -> BeforeLocalMaps:
+    """The same fitted maps (same tree, same data) with the fits of before issue 13."""
+    old = copy.copy(maps)
+    old.__class__ = BeforeLocalMaps
+    return old
+
+
+def predictor_spectrum(maps: LocalLinearMaps, states, horizon: int, dt: float) -> np.ndarray:
+    """``SampleLyapunov.spectrum`` at zero action, through the given local maps."""
+    x = np.asarray(states, dtype=float)
+    u = np.zeros((x.shape[0], maps.action_dim_))
+
+    def steps(x):
+        for _ in range(horizon // maps.evolution_steps):
+            fit = maps.local_fit(x, u, report=False)
+            yield fit.A
+            x = fit.prediction
+
+    return to_rate(accumulate_log_stretch(steps(x)).total, horizon, dt, None)
+
+
+def nearest_map_spectrum(est: SampleLyapunov, states, horizon: int) -> np.ndarray:
+    """Alternative: reuse the local map fitted at the nearest recorded sample."""
+    maps, fit, ds = est.maps_, est.fit_diagnostics_, est._dataset
+    sample_of_row = np.flatnonzero(maps._row_of_sample >= 0)
+    x = np.asarray(states, dtype=float)
+    u = np.zeros((x.shape[0], maps.action_dim_))
+
+    def steps(x):
+        for _ in range(horizon):
+            zq = maps._to_tree_coords(np.hstack([x, u]), maps.scale_, maps.boxsize_)
+            j = sample_of_row[maps.tree_.query(zq, k=1)[1]]
+            a, b = fit.A[j], fit.B[j]
+            yield a
+            dx = maps._wrap_diff(x - ds.states[j])
+            du = u - ds.actions[j]
+            x = maps._wrap_state(
+                fit.prediction[j] + (a @ dx[..., None])[..., 0] + (b @ du[..., None])[..., 0]
+            )
+
+    return to_rate(accumulate_log_stretch(steps(x)).total, horizon, ds.dt, None)
+
+
+def timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t0, out
+
+
+def load() -> str:
+    return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+
+
+def grid_sample(system, points: int, n: int, seed: int) -> np.ndarray:
+    """``n`` states drawn uniformly from the landscape grid of ``points`` per axis."""
+    axes = list(resolve_grid(points, system, base_state=reference_state(system)).values())
+    rng = np.random.default_rng(seed)
+    return np.column_stack([ax[rng.integers(0, ax.size, n)] for ax in axes])
+
+
+def split_episodes(ds: TrajectoryDataset, fraction: float):
+    """The first ``1 - fraction`` of the episodes to fit, the states of the rest."""
+    episodes = list(ds.episodes())
+    cut = int(round((1 - fraction) * len(episodes)))
+    train = TrajectoryDataset.from_episodes(
+        [ds.states[sl] for sl in episodes[:cut]],
+        [ds.actions[sl] for sl in episodes[:cut]],
+        dt=ds.dt,
+        periods=ds.periods,
+    )
+    return train, np.vstack([ds.states[sl] for sl in episodes[cut:]])
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--states", type=int, default=1000, help="states for sections 1-2")
+    parser.add_argument("--online-slice", type=int, default=1000, help="grid states, section 3")
+    parser.add_argument("--held-out", type=int, default=1000, help="states, section 4")
+    parser.add_argument("--accuracy-states", type=int, default=500, help="per dataset, section 5")
+    args = parser.parse_args(argv)
+    print(f"lyapest on Python {sys.version.split()[0]}, numpy {np.__version__}, ", end="")
+    print(f"{os.cpu_count()} CPUs; {load()}\n")
+
+    name = "double_pendulum-random"
+    ds = load_builtin(name)
+    system = BUILTIN[name].recipe.make_system()
+    params = {"horizon": HORIZON, "on_degenerate": "ignore"}
+    t_fit, est = timed(lambda: SampleLyapunov(**params).fit(ds))
+    old = before_maps(est.maps_)
+    print(f"== {name}: {ds.n_transitions} transitions, dt = {ds.dt} s, horizon {HORIZON} steps")
+    print(f"fit (local maps of order {est.order_}, k = {est.maps_.n_neighbors_}): {t_fit:.2f} s")
+
+    # -- 1. per-state cost -------------------------------------------------------------
+    n = args.states
+    states = grid_sample(system, LANDSCAPE_POINTS, n, seed=0)
+    t_before, s_before = timed(lambda: predictor_spectrum(old, states, HORIZON, ds.dt))
+    t_after, s_after = timed(lambda: est.spectrum(states))
+    t_model, _ = timed(lambda: model_spectrum(system, states, HORIZON))
+    diff = np.abs(s_after - s_before).max()
+    print(f"\n== 1. spectrum() at {n} states of the 31^4 grid ({load()})")
+    print(f"before (periodic tree + SVD per fit): {1e6 * t_before / n:8.0f} us/state")
+    print(f"after  (ghost tree + QR):             {1e6 * t_after / n:8.0f} us/state")
+    print(f"model_spectrum:                       {1e6 * t_model / n:8.0f} us/state")
+    print(f"speed-up after/before: {t_before / t_after:.2f}x   (issue target >= 30x, <= 100 us)")
+    print(f"largest |spectrum after - before|: {diff:.2e} 1/s")
+
+    # -- 2. the 31^4 landscape ---------------------------------------------------------
+    total = LANDSCAPE_POINTS**4
+    print(f"\n== 2. 31^4 = {total} states, 1-s landscape, extrapolated from section 1's states")
+    for label, t in (("data before", t_before), ("data after", t_after), ("model", t_model)):
+        print(f"{label:12s} {t / n * total / 60:7.1f} min on one core")
+    print(f"data after / model: {t_after / t_model:.2f}   (issue target <= 2)")
+
+    # -- 3. online refit ------------------------------------------------------------------
+    online = ONLINE_POINTS**4
+    m = args.online_slice
+    grid_states = grid_sample(system, ONLINE_POINTS, m, seed=1)
+    rows = np.linspace(0, ds.n_samples - 1, m).astype(int)
+    t_along_old, _ = timed(lambda: old.local_fit(ds.states[rows], ds.actions[rows], report=False))
+    t_old_grid, _ = timed(lambda: predictor_spectrum(old, grid_states, HORIZON, ds.dt))
+    t_fit_old = t_fit + t_along_old * ds.n_samples / m
+    t_new_grid, _ = timed(lambda: est.spectrum(grid_states))
+    before = t_fit_old + t_old_grid * online / m
+    after = t_fit + t_new_grid * online / m
+    print(f"\n== 3. online refit, {ds.n_transitions} transitions, 15^4 = {online} grid states")
+    print(f"   (grid and along-data fits timed on {m} states each, extrapolated; {load()})")
+    print(f"before: fit {t_fit_old:6.1f} s (maps at every sample) + landscape ", end="")
+    print(f"{t_old_grid * online / m:6.1f} s = {before:6.1f} s")
+    print(f"after:  fit {t_fit:6.1f} s (tree only)            + landscape ", end="")
+    print(f"{t_new_grid * online / m:6.1f} s = {after:6.1f} s   -> {before / after:.2f}x")
+
+    # -- 4. nearest fitted map -----------------------------------------------------------
+    train, held = split_episodes(ds, 0.2)
+    pick = held[np.random.default_rng(2).choice(len(held), args.held_out, replace=False)]
+    est_tr = SampleLyapunov(**params).fit(train)
+    t_along, _ = timed(lambda: est_tr.fit_diagnostics_)
+    model = suple(model_spectrum(system, pick, HORIZON))
+    t_local, local = timed(lambda: est_tr.spectrum(pick))
+    t_near, near = timed(lambda: nearest_map_spectrum(est_tr, pick, HORIZON))
+    print(f"\n== 4. local fit per query against the nearest fitted map ({load()})")
+    print(f"   fitted on 80% of the episodes, {args.held_out} held-out recorded states")
+    print(f"   maps at the {train.n_samples} recorded samples, fitted once: {t_along:.1f} s")
+    for label, t, s in (
+        ("local fit per query", t_local, local),
+        ("nearest fitted map", t_near, near),
+    ):
+        rho = spearmanr(suple(s), model).statistic
+        mae = np.mean(np.abs(suple(s) - model))
+        print(f"{label:20s} {1e6 * t / len(pick):7.0f} us/state  SuPLE Spearman vs model ", end="")
+        print(f"{rho:.4f}  mean |error| {mae:.3f} 1/s")
+
+    # -- 5. accuracy on every committed dataset --------------------------------------------
+    print(f"\n== 5. SuPLE after - before, {args.accuracy_states} recorded states per dataset")
+    for other in builtin_names():
+        data = load_builtin(other)
+        e = SampleLyapunov(**params).fit(data)
+        q = data.states[np.linspace(0, data.n_samples - 1, args.accuracy_states).astype(int)]
+        a = suple(e.spectrum(q))
+        b = suple(predictor_spectrum(before_maps(e.maps_), q, HORIZON, data.dt))
+        rho = spearmanr(a, b).statistic
+        print(
+            f"{other:24s} max |dSuPLE| {np.abs(a - b).max():.2e}  Spearman(after, before) ", end=""
+        )
+        print(f"{rho:.6f}")
+    print(f"\n{load()}")
+
+
+if __name__ == "__main__":
+    main()
