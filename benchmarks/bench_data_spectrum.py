@@ -18,9 +18,12 @@ horizon 10 steps (1 s):
    (the fit computed the local maps at every recorded sample, which a
    landscape never reads) and after, on a slice of the grid, extrapolated.
 4. The alternative of issue 13: fit the local maps once at the recorded
-   states and reuse the nearest one (its Jacobian, its prediction moved to
-   the query to first order). Speed and SuPLE against the model at held-out
-   recorded states, beside the per-query local fits.
+   states (the fits along the data) and reuse them at a query: the nearest
+   map's linear part (moved to the query to first order), its whole
+   quadratic evaluated at the query, or the quadratics of the 8 nearest
+   maps blended with inverse-square distance weights. Speed and SuPLE
+   against the model at held-out recorded states of both double-pendulum
+   recordings, beside the local fit per query that the library keeps.
 5. Accuracy unchanged: SuPLE before and after at 500 states of every
    committed dataset.
 
@@ -37,11 +40,12 @@ import copy
 import os
 import sys
 import time
+from itertools import combinations_with_replacement
 
 import numpy as np
 from scipy.stats import spearmanr
 
-from lyapest import SampleLyapunov, TrajectoryDataset, model_spectrum
+from lyapest import SampleLyapunov, TrajectoryDataset, local_maps, model_spectrum
 from lyapest.datasets import BUILTIN, builtin_names, load_builtin
 from lyapest.landscape import reference_state, resolve_grid
 from lyapest.local_maps import KERNELS, LocalFit, LocalLinearMaps, _polynomial_features
@@ -145,26 +149,88 @@ def predictor_spectrum(maps: LocalLinearMaps, states, horizon: int, dt: float) -
     return to_rate(accumulate_log_stretch(steps(x)).total, horizon, dt, None)
 
 
-def nearest_map_spectrum(est: SampleLyapunov, states, horizon: int) -> np.ndarray:
-    """Alternative: reuse the local map fitted at the nearest recorded sample."""
-    maps, fit, ds = est.maps_, est.fit_diagnostics_, est._dataset
-    sample_of_row = np.flatnonzero(maps._row_of_sample >= 0)
-    x = np.asarray(states, dtype=float)
-    u = np.zeros((x.shape[0], maps.action_dim_))
+class FittedMaps:
+    """The alternative of issue 13: local maps fitted once, at the recorded samples.
 
-    def steps(x):
-        for _ in range(horizon):
-            zq = maps._to_tree_coords(np.hstack([x, u]), maps.scale_, maps.boxsize_)
-            j = sample_of_row[maps.tree_.query(zq, k=1)[1]]
-            a, b = fit.A[j], fit.B[j]
-            yield a
-            dx = maps._wrap_diff(x - ds.states[j])
-            du = u - ds.actions[j]
-            x = maps._wrap_state(
-                fit.prediction[j] + (a @ dx[..., None])[..., 0] + (b @ du[..., None])[..., 0]
-            )
+    The fits along the data (:attr:`SampleLyapunov.fit_diagnostics_`), with
+    the full polynomial of each (captured from the solver while they are
+    computed), evaluated at a query from its nearest fitted samples.
+    """
 
-    return to_rate(accumulate_log_stretch(steps(x)).total, horizon, ds.dt, None)
+    def __init__(self, est: SampleLyapunov) -> None:
+        captured = []
+        solve = local_maps._centred_lstsq
+
+        def capture(xc, yc, n_linear, ridge):
+            out = solve(xc, yc, n_linear, ridge)
+            captured.append(out[0])
+            return out
+
+        local_maps._centred_lstsq = capture
+        try:
+            t0 = time.perf_counter()
+            self.fit = est.fit_diagnostics_
+            self.seconds = time.perf_counter() - t0
+        finally:
+            local_maps._centred_lstsq = solve
+        self.coef = np.concatenate(captured)  # (N, p - 1, n), radius-normalised regressors
+        self.est, self.maps, self.ds = est, est.maps_, est._dataset
+        self.sample_of_row = np.flatnonzero(self.maps._row_of_sample >= 0)
+        d = self.maps.n_features_
+        self.pairs = np.array(list(combinations_with_replacement(range(d), 2)))
+
+    def spectrum(self, states, horizon: int, k: int = 1, curvature: bool = True):
+        """Jacobian and successor from the ``k`` nearest fitted maps (inverse-square weights).
+
+        ``curvature=False``: each map's linear part, moved to the query to
+        first order; ``True`` (order 2 only): its whole quadratic, evaluated
+        at the query.
+        """
+        maps, fit, ds = self.maps, self.fit, self.ds
+        n, d = maps.state_dim_, maps.n_features_
+        box = maps.boxsize_
+        periodic = box > 0
+        x = np.asarray(states, dtype=float)
+        u = np.zeros((x.shape[0], maps.action_dim_))
+        h = np.maximum(fit.radius, np.finfo(float).tiny)
+        a0, a1 = self.pairs[:, 0], self.pairs[:, 1]
+
+        def steps(x):
+            for _ in range(horizon):
+                zq = maps._to_tree_coords(np.hstack([x, u]), maps.scale_, maps.boxsize_)
+                dist, rows = maps.tree_.query(zq, k=k)
+                dist, rows = dist.reshape(len(x), k), rows.reshape(len(x), k)
+                j = self.sample_of_row[rows]
+                v = zq[:, None, :] - maps._z[rows]
+                v[..., periodic] -= box[periodic] * np.round(v[..., periodic] / box[periodic])
+                v /= h[j][..., None]
+                coef = self.coef[j]  # (batch, k, p - 1, n)
+                grad = coef[..., :d, :]  # d s'_i / d v_c, shape (batch, k, d, n)
+                value = (v[..., None, :] @ coef[..., :d, :])[..., 0, :]
+                if curvature:
+                    quad = coef[..., d:, :]  # d(v_a v_b)/dv_c = delta_ac v_b + delta_bc v_a
+                    dphi = np.zeros((*j.shape, len(a0), d))
+                    f = np.arange(len(a0))
+                    dphi[..., f, a0] += v[..., a1]
+                    dphi[..., f, a1] += v[..., a0]
+                    grad = grad + np.einsum("bkfc,bkfi->bkci", dphi, quad)
+                    phi = v[..., a0] * v[..., a1]
+                    value += (phi[..., None, :] @ quad)[..., 0, :]
+                slopes = grad.swapaxes(-1, -2) / (h[j][..., None, None] * maps.scale_)
+                w = 1.0 / np.maximum(dist, 1e-12) ** 2
+                w /= w.sum(axis=1, keepdims=True)
+                yield np.einsum("bk,bkij->bij", w, slopes[..., :n])
+                # Each map's successor, relative to the nearest one's (wrapped), blended.
+                succ = fit.prediction[j] + value
+                if not curvature:
+                    du = u[:, None, :] - ds.actions[j]
+                    dx = maps._wrap_diff(x[:, None, :] - ds.states[j])
+                    succ = fit.prediction[j] + (slopes[..., :n] @ dx[..., None])[..., 0]
+                    succ += (slopes[..., n:] @ du[..., None])[..., 0]
+                rel = maps._wrap_diff(succ - succ[:, :1])
+                x = maps._wrap_state(succ[:, 0] + np.einsum("bk,bki->bi", w, rel))
+
+        return to_rate(accumulate_log_stretch(steps(x)).total, horizon, ds.dt, None)
 
 
 def timed(fn):
@@ -195,6 +261,22 @@ def split_episodes(ds: TrajectoryDataset, fraction: float):
         periods=ds.periods,
     )
     return train, np.vstack([ds.states[sl] for sl in episodes[cut:]])
+
+
+def accuracy_of_variants(fitted: FittedMaps, pick, model, n: int) -> None:
+    est = fitted.est
+    variants = [
+        ("local fit per query (kept)", lambda: est.spectrum(pick)),
+        ("nearest map, linear", lambda: fitted.spectrum(pick, HORIZON, 1, curvature=False)),
+        ("nearest map, quadratic", lambda: fitted.spectrum(pick, HORIZON, 1)),
+        ("8 nearest maps, quadratic", lambda: fitted.spectrum(pick, HORIZON, 8)),
+    ]
+    for label, fn in variants:
+        t, s = timed(fn)
+        rho = spearmanr(suple(s), model).statistic
+        mae = np.mean(np.abs(suple(s) - model))
+        print(f"  {label:27s} {1e6 * t / n:6.0f} us/state  SuPLE Spearman {rho:.4f}  ", end="")
+        print(f"mean |error| {mae:.3f} 1/s")
 
 
 def main(argv=None):
@@ -255,25 +337,17 @@ def main(argv=None):
     print(f"after:  fit {t_fit:6.1f} s (tree only)            + landscape ", end="")
     print(f"{t_new_grid * online / m:6.1f} s = {after:6.1f} s   -> {before / after:.2f}x")
 
-    # -- 4. nearest fitted map -----------------------------------------------------------
-    train, held = split_episodes(ds, 0.2)
-    pick = held[np.random.default_rng(2).choice(len(held), args.held_out, replace=False)]
-    est_tr = SampleLyapunov(**params).fit(train)
-    t_along, _ = timed(lambda: est_tr.fit_diagnostics_)
-    model = suple(model_spectrum(system, pick, HORIZON))
-    t_local, local = timed(lambda: est_tr.spectrum(pick))
-    t_near, near = timed(lambda: nearest_map_spectrum(est_tr, pick, HORIZON))
-    print(f"\n== 4. local fit per query against the nearest fitted map ({load()})")
-    print(f"   fitted on 80% of the episodes, {args.held_out} held-out recorded states")
-    print(f"   maps at the {train.n_samples} recorded samples, fitted once: {t_along:.1f} s")
-    for label, t, s in (
-        ("local fit per query", t_local, local),
-        ("nearest fitted map", t_near, near),
-    ):
-        rho = spearmanr(suple(s), model).statistic
-        mae = np.mean(np.abs(suple(s) - model))
-        print(f"{label:20s} {1e6 * t / len(pick):7.0f} us/state  SuPLE Spearman vs model ", end="")
-        print(f"{rho:.4f}  mean |error| {mae:.3f} 1/s")
+    # -- 4. maps fitted once at the recorded samples ------------------------------------
+    print("\n== 4. local fit per query against maps fitted once, on 80% of the episodes;")
+    print(f"   SuPLE at {args.held_out} held-out recorded states against the model")
+    for data_name in ("double_pendulum-random", "double_pendulum-rest"):
+        train, held = split_episodes(load_builtin(data_name), 0.2)
+        pick = held[np.random.default_rng(2).choice(len(held), args.held_out, replace=False)]
+        fitted = FittedMaps(SampleLyapunov(**params).fit(train))
+        model = suple(model_spectrum(system, pick, HORIZON))
+        print(f"{data_name} ({load()}); maps at the {train.n_samples} recorded samples ", end="")
+        print(f"fitted once in {fitted.seconds:.1f} s")
+        accuracy_of_variants(fitted, pick, model, args.held_out)
 
     # -- 5. accuracy on every committed dataset --------------------------------------------
     print(f"\n== 5. SuPLE after - before, {args.accuracy_states} recorded states per dataset")
