@@ -263,6 +263,34 @@ def split_episodes(ds: TrajectoryDataset, fraction: float):
     return train, np.vstack([ds.states[sl] for sl in episodes[cut:]])
 
 
+def online_buffer_costs(ds: TrajectoryDataset) -> None:
+    """The rest of an online refit: the buffer read as a dataset, and its relabelling."""
+    import gymnasium as gym
+    from stable_baselines3.common.buffers import ReplayBuffer
+
+    import rl.envs
+    from rl.online import relabel, replay_dataset
+    from rl.rewards import OnlineLandscapeReward
+
+    env = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped
+    tr = ds.transitions()
+    n = tr.index.size
+    buffer = ReplayBuffer(n, env.observation_space, env.action_space, device="cpu")
+    buffer.observations[:, 0] = env.observations(tr.states)
+    buffer.next_observations[:, 0] = env.observations(tr.next_states)
+    buffer.actions[:, 0] = tr.actions / env.max_action
+    buffer.dones[:, 0] = np.r_[np.diff(ds.episode_ids[tr.index]) != 0, True]
+    buffer.pos, buffer.full = 0, True
+    t_data, data = timed(lambda: replay_dataset(buffer, env))
+    reward = OnlineLandscapeReward(env.system, grid=5)  # a small grid: relabel reads it alike
+    reward.refit(data)
+    t_relabel, _ = timed(lambda: relabel(buffer, env, reward))
+    print(
+        f"   the buffer's other costs at {n} transitions: replay_dataset {t_data:.2f} s, ", end=""
+    )
+    print(f"relabel {t_relabel:.2f} s")
+
+
 def accuracy_of_variants(fitted: FittedMaps, pick, model, n: int) -> None:
     est = fitted.est
     variants = [
@@ -336,6 +364,8 @@ def main(argv=None):
     print(f"{t_old_grid * online / m:6.1f} s = {before:6.1f} s")
     print(f"after:  fit {t_fit:6.1f} s (tree only)            + landscape ", end="")
     print(f"{t_new_grid * online / m:6.1f} s = {after:6.1f} s   -> {before / after:.2f}x")
+
+    online_buffer_costs(ds)
 
     # -- 4. maps fitted once at the recorded samples ------------------------------------
     print("\n== 4. local fit per query against maps fitted once, on 80% of the episodes;")
