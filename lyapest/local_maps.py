@@ -203,7 +203,11 @@ def _polynomial_features(unit: np.ndarray, order: int) -> np.ndarray:
     cols = [unit]
     for degree in range(2, order + 1):
         combos = np.array(list(combinations_with_replacement(range(d), degree)))
-        cols.append(np.prod(unit[..., combos], axis=-1))
+        # Factor by factor: far cheaper than np.prod over a short last axis.
+        monomials = np.take(unit, combos[:, 0], axis=-1)
+        for factor in combos[:, 1:].T:
+            monomials *= np.take(unit, factor, axis=-1)
+        cols.append(monomials)
     return np.concatenate(cols, axis=-1)
 
 
