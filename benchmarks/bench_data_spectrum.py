@@ -28,7 +28,8 @@ horizon 10 steps (1 s):
    committed dataset.
 
 The machine may be shared: the load average is printed with the timings, and
-ratios within this run are what count.
+ratios within this run are what count. Times are this process's CPU
+seconds unless ``--clock wall``.
 
 Run:  PYTHONPATH=. .venv/bin/python benchmarks/bench_data_spectrum.py [--states 1000]
 """
@@ -168,9 +169,7 @@ class FittedMaps:
 
         local_maps._centred_lstsq = capture
         try:
-            t0 = time.perf_counter()
-            self.fit = est.fit_diagnostics_
-            self.seconds = time.perf_counter() - t0
+            self.seconds, self.fit = timed(lambda: est.fit_diagnostics_)
         finally:
             local_maps._centred_lstsq = solve
         self.coef = np.concatenate(captured)  # (N, p - 1, n), radius-normalised regressors
@@ -233,10 +232,18 @@ class FittedMaps:
         return to_rate(accumulate_log_stretch(steps(x)).total, horizon, ds.dt, None)
 
 
+#: The clock of every timing: this process's CPU time by default (``--clock wall``
+#: for wall time). On a shared machine CPU time is far less disturbed by other jobs.
+CLOCK = {"cpu": time.process_time, "wall": time.perf_counter}
+
+
 def timed(fn):
-    t0 = time.perf_counter()
+    t0 = _clock()
     out = fn()
-    return time.perf_counter() - t0, out
+    return _clock() - t0, out
+
+
+_clock = CLOCK["cpu"]
 
 
 def load() -> str:
@@ -313,9 +320,15 @@ def main(argv=None):
     parser.add_argument("--online-slice", type=int, default=1000, help="grid states, section 3")
     parser.add_argument("--held-out", type=int, default=1000, help="states, section 4")
     parser.add_argument("--accuracy-states", type=int, default=500, help="per dataset, section 5")
+    parser.add_argument("--clock", choices=tuple(CLOCK), default="cpu")
     args = parser.parse_args(argv)
+    global _clock
+    _clock = CLOCK[args.clock]
     print(f"lyapest on Python {sys.version.split()[0]}, numpy {np.__version__}, ", end="")
-    print(f"{os.cpu_count()} CPUs; {load()}\n")
+    print(f"{os.cpu_count()} CPUs; {load()}")
+    print(
+        f"times: {args.clock} seconds of this process (one core: numpy and cKDTree unthreaded)\n"
+    )
 
     name = "double_pendulum-random"
     ds = load_builtin(name)
