@@ -507,7 +507,7 @@ class LocalLinearMaps(BaseEstimator):
         n_query = min(k + (2 * w + 1 if use_theiler else 0), self.n_samples_fit_)
         search = self.tree_ if self._search is None else self._search
         # Queries cell by cell (unit cells of the scaled coordinates) walk the same
-        # branches of the tree one after another: about 1.5x faster than in random order.
+        # branches of the tree one after another: about 1.4x faster than in random order.
         order = np.lexsort(np.floor(zq).T[::-1])
         dist = np.empty((len(zq), n_query))
         idx = np.empty((len(zq), n_query), dtype=np.intp)
@@ -670,7 +670,7 @@ def _centred_lstsq(xc, yc, n_linear: int, ridge: float):
 
     Solves ``min ||yc - xc β||² + ridge ||β||²`` per neighbourhood as a
     truncated SVD would (:func:`_svd_lstsq`), but by one Householder QR of
-    ``[xc | yc]`` wherever the design is provably well conditioned: about five
+    ``[xc | yc]`` wherever the design is provably well conditioned: about 2.5
     times cheaper than the SVD, and as accurate there.
 
     Parameters
@@ -737,8 +737,8 @@ def _centred_lstsq(xc, yc, n_linear: int, ridge: float):
 class _GhostTree:
     """k nearest neighbours on a torus from a plain KD-tree over ghost-padded points.
 
-    cKDTree's periodic ``boxsize`` makes queries three times slower than in a
-    plain tree. Here the samples within ``margin`` of a period's edge are
+    cKDTree's periodic ``boxsize`` makes queries about 1.3 times slower than
+    in a plain tree. Here the samples within ``margin`` of a period's edge are
     copied one period over, and a plain tree indexes the padded set: for a
     query whose k-th neighbour lies within ``margin`` of it, the k nearest
     padded points are the k nearest samples on the torus (two copies of one
