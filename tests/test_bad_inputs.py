@@ -256,12 +256,11 @@ def test_landscape_says_when_it_replaces_earlier_outputs(tmp_path, capsys):
 
 
 def test_compare_help_lists_only_the_systems_it_accepts(capsys):
+    import re
+
     from lyapest.compare import robot_names
 
     assert main(["compare", "--help"]) == 0
-    (line,) = [
-        ln
-        for ln in capsys.readouterr().out.splitlines()
-        if "--system NAME " in ln and "one of: " in ln
-    ]
-    assert line.split("one of: ")[1].split(", ") == list(robot_names())
+    text = " ".join(capsys.readouterr().out.split())  # argparse wraps long help lines
+    listed = re.search(r"--system NAME one of: (.*?) --param", text).group(1)
+    assert listed.split(", ") == list(robot_names())

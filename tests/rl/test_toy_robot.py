@@ -86,7 +86,11 @@ def toy():
     task = tasks.register(
         tasks.Task("toy_pendulum", ENV_ID, ToyPendulumEnv, reward_grid=21, online_grid=11)
     )
-    return task
+    yield task
+    # Leave the registries as they were: later tests list the robots and the tasks.
+    from gymnasium.envs.registration import registry
+
+    del systems._REGISTRY["toy_pendulum"], tasks._TASKS["toy_pendulum"], registry[ENV_ID]
 
 
 def test_the_task_reads_the_systems_facts(toy):
