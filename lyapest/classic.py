@@ -70,6 +70,12 @@ class RosensteinResult:
         Time per sample.
     subsample : bool
         Whether neighbours were refined between samples (see :func:`rosenstein`).
+    verdict : str
+        ``"estimated"`` when a slope was fitted, ``"no chaos detected"`` when
+        the curve shows no exponential divergence (``exponent`` is then 0 and
+        means "no positive exponent found", not a measured value).
+    reason : str
+        Why the verdict is ``"no chaos detected"``; empty otherwise.
     """
 
     exponent: float
@@ -83,6 +89,11 @@ class RosensteinResult:
     theiler: int
     dt: float
     subsample: bool
+    verdict: str = "estimated"
+    reason: str = ""
+
+
+NO_CHAOS = "no chaos detected"
 
 
 @dataclass(frozen=True)
@@ -329,8 +340,9 @@ def rosenstein(
     Warns
     -----
     RuntimeWarning
-        When the curve has no stretch of positive slope (no sign of chaos):
-        the exponent is then 0.
+        When the curve has no stretch of positive slope, or no pair separates
+        at all (exactly periodic data): the result then has exponent 0 and
+        ``verdict == "no chaos detected"``.
 
     Examples
     --------
@@ -372,6 +384,21 @@ def rosenstein(
     if not valid.all():
         div = div[: np.argmin(valid)]  # the curve ends where the pairs do
         count = count[: div.size]
+    if div.size < 2:
+        # Every delay vector has an exact copy outside the Theiler window
+        # (a periodic orbit sampled at a multiple of its period): no pair
+        # separates, so there is no curve to fit.
+        return _no_chaos(
+            "every delay vector repeats exactly outside the Theiler window: the "
+            "series is periodic",
+            div,
+            count,
+            dim,
+            lag,
+            theiler,
+            dt,
+            subsample,
+        )
     if fit_range is None:
         # Local slopes over half a mean period average out the orbit's own
         # oscillation (a flow), and are 1-2 steps for a map. Step 0 is left
@@ -396,18 +423,21 @@ def rosenstein(
         fit_range = (start, stop)
     time = np.arange(div.size) * dt
     if fit_range is None:
-        warnings.warn(
-            "the divergence curve has no stretch of positive slope: no sign of chaos "
-            "(or a series too short or too noisy); reporting exponent 0",
-            RuntimeWarning,
-            stacklevel=2,
+        return _no_chaos(
+            "the divergence curve has no stretch of positive slope (or the series is "
+            "too short or too noisy)",
+            div,
+            count,
+            dim,
+            lag,
+            theiler,
+            dt,
+            subsample,
         )
-        exponent, intercept, fit_range = 0.0, float(div[0]), (0, 0)
-    else:
-        slope, intercept = np.polyfit(
-            time[fit_range[0] : fit_range[1]], div[fit_range[0] : fit_range[1]], 1
-        )
-        exponent, intercept = float(slope), float(intercept)
+    slope, intercept = np.polyfit(
+        time[fit_range[0] : fit_range[1]], div[fit_range[0] : fit_range[1]], 1
+    )
+    exponent, intercept = float(slope), float(intercept)
     return RosensteinResult(
         exponent=exponent,
         divergence=div,
@@ -420,6 +450,30 @@ def rosenstein(
         theiler=theiler,
         dt=dt,
         subsample=subsample,
+    )
+
+
+def _no_chaos(reason, div, count, dim, lag, theiler, dt, subsample) -> RosensteinResult:
+    """The result for a curve that shows no exponential divergence, with a warning."""
+    warnings.warn(
+        f"{NO_CHAOS}: {reason}; reporting exponent 0 with verdict {NO_CHAOS!r}",
+        RuntimeWarning,
+        stacklevel=3,
+    )
+    return RosensteinResult(
+        exponent=0.0,
+        divergence=div,
+        time=np.arange(div.size) * dt,
+        fit_range=(0, 0),
+        intercept=float(div[0]) if div.size else np.nan,
+        n_pairs=count,
+        dim=dim,
+        lag=lag,
+        theiler=theiler,
+        dt=dt,
+        subsample=subsample,
+        verdict=NO_CHAOS,
+        reason=reason,
     )
 
 
@@ -453,6 +507,9 @@ def max_lyapunov(x, dt: float = 1.0, **kwargs) -> RosensteinResult:
     Returns
     -------
     RosensteinResult
+        ``verdict`` is ``"no chaos detected"`` (with ``exponent`` 0 and a
+        ``reason``) when the series shows no exponential divergence, periodic
+        data included.
     """
     return rosenstein(x, dt, **kwargs)
 

@@ -130,6 +130,30 @@ def test_periodic_signal_reports_no_chaos():
     with pytest.warns(RuntimeWarning, match="no stretch of positive slope"):
         res = rosenstein(np.sin(t), 0.05)
     assert res.exponent == 0.0
+    assert res.verdict == "no chaos detected"
+
+
+@pytest.mark.parametrize(
+    "series",
+    [
+        pytest.param(np.sin(2 * np.pi * np.arange(20000) / 100), id="sine-100-samples-per-period"),
+        pytest.param(
+            systems.get("logistic", r=3.2).rollout([0.3], n_steps=3000)[500:, 0], id="period-2-map"
+        ),
+    ],
+)
+def test_exactly_periodic_data_say_no_chaos_instead_of_crashing(series):
+    # Every delay vector has an exact copy a period later: no pair separates.
+    with pytest.warns(RuntimeWarning, match="no chaos detected"):
+        res = max_lyapunov(series)
+    assert res.exponent == 0.0
+    assert res.verdict == "no chaos detected"
+    assert res.reason
+
+
+def test_chaotic_series_verdict_is_estimated(henon_x):
+    res = max_lyapunov(henon_x[0])
+    assert res.verdict == "estimated" and res.reason == ""
 
 
 def test_explicit_fit_range_and_n_steps(henon_x):
