@@ -7,6 +7,8 @@
 
 from __future__ import annotations
 
+# The benchmark zoo lives in its own namespace: systems.get("zoo.chua").
+from lyapest.systems import zoo
 from lyapest.systems.base import FlowSystem, MapSystem, System
 from lyapest.systems.cartpole import CartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
@@ -30,6 +32,7 @@ __all__ = [
     "get",
     "available",
     "register",
+    "zoo",
 ]
 
 _REGISTRY: dict[str, type[System]] = {}
@@ -66,7 +69,9 @@ def get(name: str, **params) -> System:
     Parameters
     ----------
     name : str
-        One of :func:`available` (``-`` and ``_`` are interchangeable).
+        One of :func:`available` (``-`` and ``_`` are interchangeable), or
+        ``"zoo.<name>"`` for one of the benchmark zoo's systems
+        (:func:`lyapest.systems.zoo.available`).
     **params
         Parameters of the system's dataclass (``dt``, masses, ...).
 
@@ -76,6 +81,8 @@ def get(name: str, **params) -> System:
         If the name is unknown or a parameter does not exist.
     """
     key = str(name).strip().lower().replace("-", "_")
+    if key.startswith(zoo.PREFIX):
+        return zoo.get(key, **params)
     if key not in _REGISTRY:
         raise ValueError(f"unknown system {name!r}; available: {', '.join(available())}")
     cls = _REGISTRY[key]
