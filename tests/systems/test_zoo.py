@@ -85,25 +85,39 @@ def _model_reference(system, time_units, n_traj=4):
     return lyapest.global_spectrum(system, x0, n_steps=steps, transient=transient)
 
 
-#: Published spectra checked here: every map, and the flows cheap enough for CI
-#: (the others are checked by ``benchmarks/bench_zoo.py --references``).
+WITH_LITERATURE = [n for n in ALL if zoo.get(n).facts.exponents is not None]
+#: Checked in every run: the maps and two cheap flows (the exact spectra have
+#: tests of their own below); the other flows are
+#: checked by the slow test (``-m slow``) and by ``benchmarks/bench_zoo.py``.
 LITERATURE_FAST = [
     n
-    for n in ALL
-    if zoo.get(n).facts.exponents is not None and (not zoo.get(n).is_flow or zoo.get(n).dt >= 0.01)
+    for n in WITH_LITERATURE
+    if (not zoo.get(n).is_flow and not zoo.get(n).facts.exact)
+    or n in ("chua", "diffusionless_lorenz")
 ]
+LITERATURE_SLOW = [n for n in WITH_LITERATURE if n not in LITERATURE_FAST]
 
 
-@pytest.mark.parametrize("name", LITERATURE_FAST)
-def test_model_spectrum_matches_literature(name):
+def _check_literature(name, time_units, iterations, n_traj):
     s = zoo.get(name)
     facts = s.facts
-    res = _model_reference(s, 400.0 if s.is_flow else 50_000)
+    res = _model_reference(s, time_units if s.is_flow else iterations, n_traj)
     k = len(facts.exponents)
     lam, se = res.exponents[:k], res.stderr[:k]
     # The literature's quoted precision plus three standard errors of our own run.
     tol = facts.tolerance + 3 * se
     np.testing.assert_array_less(np.abs(lam - np.array(facts.exponents)), tol)
+
+
+@pytest.mark.parametrize("name", LITERATURE_FAST)
+def test_model_spectrum_matches_literature(name):
+    _check_literature(name, 100.0, 20_000, 4)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", LITERATURE_SLOW)
+def test_model_spectrum_matches_literature_long(name):
+    _check_literature(name, 500.0, 100_000, 8)
 
 
 # -- exact identities ---------------------------------------------------------------------
@@ -182,7 +196,17 @@ def test_cat_map_spectrum_is_log_abs_eigenvalues():
     np.testing.assert_allclose(res.exponents, s.facts.exponents, atol=s.facts.tolerance)
 
 
-@pytest.mark.parametrize("name", ["tent", "bernoulli", "kaplan_yorke"])
+def test_kaplan_yorke_spectrum_is_its_diagonal():
+    # Triangular Jacobians: exponents ln a and ln b, up to the O(1/n) alignment
+    # transient of the frame; their sum is exact at every step.
+    s = zoo.get("kaplan_yorke")
+    n = 20_000
+    res = lyapest.global_spectrum(s, n_steps=n, transient=0)
+    np.testing.assert_allclose(res.exponents, s.facts.exponents, atol=1.0 / n)
+    assert res.exponents.sum() == pytest.approx(sum(s.facts.exponents), abs=1e-9)
+
+
+@pytest.mark.parametrize("name", ["tent", "bernoulli"])
 def test_piecewise_constant_slope_maps_are_exact(name):
     s = zoo.get(name)
     res = lyapest.global_spectrum(s, n_steps=5000, transient=100)

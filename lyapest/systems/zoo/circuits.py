@@ -79,7 +79,9 @@ class PiecewiseLinearJerk(FlowSystem):
     facts: ClassVar[ZooFacts] = ZooFacts(
         family="circuit",
         equations="S. J. Linz and J. C. Sprott, Phys. Lett. A 259, 240 (1999)",
-        note="published exponents not confirmed here; the model path gives the reference",
+        exponents=(0.0362, 0.0, -0.6362),
+        exponents_source=SPROTT_2003,
+        tolerance=3e-3,
     )
 
     A: float = 0.6

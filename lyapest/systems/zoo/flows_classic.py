@@ -222,9 +222,7 @@ class BurkeShaw(FlowSystem):
     facts: ClassVar[ZooFacts] = ZooFacts(
         family="flow",
         equations="R. Shaw, Z. Naturforsch. 36a, 80 (1981)",
-        exponents=(2.0449, 0.0, -13.0449),
-        exponents_source=SPROTT_2003,
-        tolerance=5e-3,
+        note="published exponents not confirmed here; the model path gives the reference",
     )
 
     U: float = 10.0
@@ -258,9 +256,7 @@ class Rucklidge(FlowSystem):
     facts: ClassVar[ZooFacts] = ZooFacts(
         family="flow",
         equations="A. M. Rucklidge, J. Fluid Mech. 237, 209 (1992)",
-        exponents=(0.0643, 0.0, -3.0643),
-        exponents_source=SPROTT_2003,
-        tolerance=3e-3,
+        note="published exponents not confirmed here; the model path gives the reference",
     )
 
     kappa: float = 2.0

@@ -117,13 +117,14 @@ class LuHyperchaos(FlowSystem):
     facts: ClassVar[ZooFacts] = ZooFacts(
         family="hyperchaotic",
         equations="A. Chen, J. Lu, J. Lü and S. Yu, Physica A 364, 103 (2006)",
-        note=_UNCONFIRMED,
+        note=_UNCONFIRMED + "; d = 1 rather than the paper's 1.3, where orbits from the "
+        "attractor escape to infinity (2 of 16 within 200 time units here)",
     )
 
     a: float = 36.0
     b: float = 3.0
     c: float = 20.0
-    d: float = 1.3
+    d: float = 1.0
     dt: float = 0.005
 
     def vector_field(self, s, u):

@@ -51,11 +51,7 @@ class SprottC(FlowSystem):
 
     name: ClassVar[str] = "zoo.sprott_c"
     state_names: ClassVar[tuple[str, ...]] = _XYZ
-    facts: ClassVar[ZooFacts] = ZooFacts(
-        family="flow",
-        equations=f"{_SPROTT_1994}, case C",
-        note="published exponents not confirmed here; the model path gives the reference",
-    )
+    facts: ClassVar[ZooFacts] = _sprott_case("C", 0.163)
     dt: float = 0.02
 
     def vector_field(self, s, u):

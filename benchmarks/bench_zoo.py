@@ -1,0 +1,352 @@
+"""The benchmark zoo: lambda_1 from data against the model's, over many chaotic systems.
+
+For every system of :mod:`lyapest.systems.zoo` and every cell of
+(points per mean period) x (series length N) x (noise level):
+
+1. the reference: ``lyapest.global_spectrum`` on the exact equations
+   (16 independent orbits, 500 time units each for flows, 10^5 iterations for maps),
+   cached in ``benchmarks/zoo_references.json`` (``--references`` recomputes);
+2. a series: the system's own RK4 at ``dt = mean period / rate`` (the mean
+   period is the power-weighted mean frequency of the first coordinate,
+   :func:`lyapest.embedding.mean_period`, measured on the model's orbit; maps
+   are sampled every iteration, so their rate is 1), after a transient,
+   with Gaussian measurement noise of ``noise`` times each coordinate's
+   standard deviation;
+3. the estimates, all at their defaults:
+
+   - ``full``: ``SampleLyapunov(random_state=0)`` on the full state;
+   - ``scalar``: :func:`lyapest.max_lyapunov` on the first coordinate
+     (and :func:`lyapest.embedded_spectrum` with ``--embedded``; it costs
+     about 25 s per series);
+   - ``nolds``: nolds' ``lyap_r`` (only ``tau = dt`` given) on the first
+     coordinate, when a nolds interpreter is found. nolds 0.6.3 does not
+     import on this project's Python 3.11 (``nolds.datasets`` is not a
+     package there), so it runs in a Python 3.12 venv through a subprocess
+     (see ``benchmarks/bench_sample.py``). Its ``lyap_r`` costs O(N^2): 143 s
+     and 7.5 GB at N = 2·10^4, so by default it gets the first 5000 samples
+     (``--nolds-n``).
+
+Prints a per-system table and the aggregates (median |relative error| of
+lambda_1, how many within 10 % and 25 %, how many reported as 0 / no chaos),
+and writes them to ``--out`` as JSON and Markdown.
+
+Run (default cell: 100 points per period, N = 2·10^4, no noise, full + scalar + nolds):
+
+    PYTHONPATH=$PWD .venv/bin/python benchmarks/bench_zoo.py
+    ... --rates 20 50 100 200 --lengths 5000 20000 100000 --noise 0 0.005 0.02
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+import warnings
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+from lyapest import (
+    SampleLyapunov,
+    TrajectoryDataset,
+    embedded_spectrum,
+    global_spectrum,
+    max_lyapunov,
+    systems,
+)
+from lyapest.embedding import mean_period
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_sample import nolds_version, run_nolds  # noqa: E402  (sibling script)
+
+zoo = systems.zoo
+HERE = Path(__file__).resolve().parent
+REFERENCES = HERE / "zoo_references.json"
+#: Reference runs: time units per orbit for flows, iterations for maps.
+REFERENCE_TIME, REFERENCE_ITERATIONS, REFERENCE_ORBITS = 500.0, 100_000, 16
+ESTIMATORS = ("full", "scalar", "embedded", "nolds")
+
+
+# -- references ---------------------------------------------------------------------------
+def attractor_orbit(system, n_steps: int) -> np.ndarray:
+    """``n_steps + 1`` states of the model's orbit after a transient from ``typical_state``."""
+    transient = int(100.0 / system.dt) if system.is_flow else 1000
+    with np.errstate(all="ignore"):
+        traj = system.rollout(system.typical_state, n_steps=transient + n_steps)
+    return system.wrap(traj[transient:])
+
+
+def reference(name: str) -> dict:
+    """Model spectrum (independent orbits) and mean period of one zoo system."""
+    s = zoo.get(name)
+    orbit = attractor_orbit(s, 20_000)
+    period = mean_period(orbit[:, 0]) * s.dt if s.is_flow else 1.0
+    rng = np.random.default_rng(0)
+    x0 = orbit[:: orbit.shape[0] // REFERENCE_ORBITS][:REFERENCE_ORBITS]
+    x0 = x0 + 1e-6 * rng.standard_normal(x0.shape)  # independent orbits, not shifted copies
+    steps = int(REFERENCE_TIME / s.dt) if s.is_flow else REFERENCE_ITERATIONS
+    transient = int(20.0 / s.dt) if s.is_flow else 100
+    res = global_spectrum(s, x0, n_steps=steps, transient=transient, n_checkpoints=4)
+    return {
+        "exponents": res.exponents.tolist(),
+        "stderr": res.stderr.tolist(),
+        "mean_period": period,
+        "literature": s.facts.exponents,
+    }
+
+
+def load_references(names, recompute: bool, workers: int) -> dict:
+    refs = json.loads(REFERENCES.read_text()) if REFERENCES.exists() else {}
+    todo = [n for n in names if recompute or n not in refs]
+    if todo:
+        for name, ref in _map(reference, todo, workers, "references"):
+            refs[name] = ref
+        REFERENCES.write_text(json.dumps(dict(sorted(refs.items())), indent=1) + "\n")
+    return refs
+
+
+# -- one cell -----------------------------------------------------------------------------
+def make_series(name: str, ref: dict, rate: float, n: int, noise: float, seed: int = 0):
+    """Series of ``n + 1`` states (a dataset of ``n`` transitions) and its time step."""
+    base = zoo.get(name)
+    if base.is_flow:
+        dt = ref["mean_period"] / rate
+        s = zoo.get(name, dt=dt, substeps=max(1, math.ceil(dt / base.dt - 1e-9)))
+    else:
+        dt, s = 1.0, base
+    start = attractor_orbit(base, 1)[-1]
+    transient = max(1, int(round(20 * rate))) if s.is_flow else 1000
+    with np.errstate(all="ignore"):
+        x = s.wrap(s.rollout(start, n_steps=transient + n)[transient:])
+    if noise:
+        x = x + noise * x.std(0) * np.random.default_rng(seed).standard_normal(x.shape)
+        x = s.wrap(x)
+    return x, dt, s.periods
+
+
+def run_cell(task: dict) -> dict:
+    """All estimators on one series; an estimator that raises is recorded with its error."""
+    try:
+        return _run_cell(task)
+    except Exception as exc:  # one failing system must not lose the whole run
+        out = {k: task[k] for k in ("name", "rate", "n", "noise")}
+        return {**out, "error": f"{type(exc).__name__}: {exc}"[:300]}
+
+
+def _run_cell(task: dict) -> dict:
+    from threadpoolctl import threadpool_limits
+
+    name, ref = task["name"], task["ref"]
+    x, dt, periods = make_series(name, ref, task["rate"], task["n"], task["noise"])
+    out = {k: task[k] for k in ("name", "rate", "n", "noise")}
+    out["dt"] = dt
+    with threadpool_limits(1), warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if "full" in task["estimators"]:
+            t0 = time.perf_counter()
+            ds = TrajectoryDataset(x, dt=dt, periods=periods)
+            g = SampleLyapunov(random_state=0).fit(ds).global_spectrum()
+            out["full"] = {
+                "lambda1": float(g.exponents[0]),
+                "ci": [float(g.ci_low[0]), float(g.ci_high[0])],
+                "degenerate_fraction": float(g.degenerate_fraction),
+                "seconds": time.perf_counter() - t0,
+            }
+        if "scalar" in task["estimators"]:
+            t0 = time.perf_counter()
+            r = max_lyapunov(x[:, 0], dt)
+            out["scalar"] = {
+                "lambda1": r.exponent,
+                "verdict": r.verdict,
+                "dim": r.dim,
+                "lag": r.lag,
+                "theiler": r.theiler,
+                "seconds": time.perf_counter() - t0,
+            }
+        if "embedded" in task["estimators"]:
+            t0 = time.perf_counter()
+            e = embedded_spectrum(x[:, 0], dt)
+            lam = float(e.exponents[0]) if e.exponents.size else 0.0
+            out["embedded"] = {"lambda1": lam, "seconds": time.perf_counter() - t0}
+    out["warnings"] = sorted({f"{w.category.__name__}: {str(w.message)[:80]}" for w in caught})
+    if task.get("nolds_python"):
+        m = task["nolds_n"] or x.shape[0]
+        r = run_nolds(task["nolds_python"], x[:m, 0], "lyap_r", {"tau": dt})
+        out["nolds"] = {"lambda1": r["result"][0], "seconds": r["seconds"], "n": m}
+    return out
+
+
+# -- driver -------------------------------------------------------------------------------
+def _init_worker():
+    warnings.simplefilter("ignore")
+
+
+def _map(fn, items, workers, desc):
+    """``(item, fn(item))`` in completion order, over a process pool, with a tqdm bar."""
+    from tqdm.auto import tqdm
+
+    with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker) as pool:
+        futures = {pool.submit(fn, it): it for it in items}
+        for fut in tqdm(as_completed(futures), total=len(futures), desc=desc):
+            yield futures[fut], fut.result()
+
+
+def relative_error(value, ref):
+    return (value - ref) / abs(ref)
+
+
+def summarize(rows: list[dict], refs: dict) -> dict:
+    """Aggregates per (cell, kind, estimator)."""
+    groups: dict[tuple, list[float]] = {}
+    zeros: dict[tuple, int] = {}
+    for row in rows:
+        kind = "flow" if zoo.get(row["name"]).is_flow else "map"
+        lam_ref = refs[row["name"]]["exponents"][0]
+        if "error" in row:
+            print(f"{row['name']}: {row['error']}")
+        for est in ESTIMATORS:
+            if est not in row:
+                continue
+            key = (row["rate"], row["n"], row["noise"], kind, est)
+            groups.setdefault(key, []).append(relative_error(row[est]["lambda1"], lam_ref))
+            zeros[key] = zeros.get(key, 0) + int(row[est]["lambda1"] == 0.0)
+    out = []
+    for key, errs in sorted(groups.items()):
+        a = np.abs(np.array(errs))
+        rate, n, noise, kind, est = key
+        out.append(
+            {
+                "rate": rate,
+                "n": n,
+                "noise": noise,
+                "kind": kind,
+                "estimator": est,
+                "systems": int(a.size),
+                "median_abs_error": float(np.median(a)),
+                "within_10": int((a <= 0.10).sum()),
+                "within_25": int((a <= 0.25).sum()),
+                "reported_zero": zeros[key],
+            }
+        )
+    return {"aggregates": out}
+
+
+def markdown(rows: list[dict], refs: dict, aggregates: list[dict]) -> str:
+    lines = []
+    cells = sorted({(r["rate"], r["n"], r["noise"]) for r in rows})
+    for rate, n, noise in cells:
+        lines += [
+            f"### rate {rate} points per mean period, N = {n}, noise {100 * noise:g} %",
+            "",
+            "| system | kind | λ1 model | λ1·T | full | err | scalar | err | nolds | err |",
+            "|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for r in sorted(
+            (r for r in rows if (r["rate"], r["n"], r["noise"]) == (rate, n, noise)),
+            key=lambda r: (not zoo.get(r["name"]).is_flow, r["name"]),
+        ):
+            ref = refs[r["name"]]
+            lam = ref["exponents"][0]
+            kind = "flow" if zoo.get(r["name"]).is_flow else "map"
+            cols = [r["name"], kind, f"{lam:.4f}", f"{lam * ref['mean_period']:.3f}"]
+            for est in ("full", "scalar", "nolds"):
+                if est in r:
+                    v = r[est]["lambda1"]
+                    mark = (
+                        " (no chaos)" if r[est].get("verdict", "").startswith("no chaos") else ""
+                    )
+                    cols += [f"{v:.4f}{mark}", f"{100 * relative_error(v, lam):+.1f}%"]
+                else:
+                    cols += ["-", "-"]
+            lines.append("| " + " | ".join(cols) + " |")
+        lines.append("")
+    lines += [
+        "| cell | kind | estimator | systems | median abs error | within 10 % | within 25 % "
+        "| reported 0 |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for a in aggregates:
+        lines.append(
+            f"| {a['rate']}/T, N={a['n']}, noise {100 * a['noise']:g}% | {a['kind']} | "
+            f"{a['estimator']} | {a['systems']} | {100 * a['median_abs_error']:.1f}% | "
+            f"{a['within_10']} | {a['within_25']} | {a['reported_zero']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--rates", type=float, nargs="+", default=[100.0])
+    p.add_argument("--lengths", type=int, nargs="+", default=[20_000])
+    p.add_argument("--noise", type=float, nargs="+", default=[0.0])
+    p.add_argument("--systems", nargs="+", default=None, help="zoo names (default: all)")
+    p.add_argument("--embedded", action="store_true", help="also embedded_spectrum (slow)")
+    p.add_argument("--no-scalar", action="store_true")
+    p.add_argument("--references", action="store_true", help="recompute the model references")
+    p.add_argument(
+        "--nolds-python",
+        default=os.environ.get("LYAPEST_NOLDS_PYTHON", "/tmp/nolds312/bin/python"),
+    )
+    p.add_argument("--skip-nolds", action="store_true")
+    p.add_argument("--nolds-n", type=int, default=5000, help="samples given to nolds (0: all)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--out", default=str(HERE / "results" / "zoo"))
+    args = p.parse_args(argv)
+
+    names = args.systems or zoo.available()
+    t_start = time.perf_counter()
+    refs = load_references(names, args.references, args.workers)
+    nolds_python = None
+    if not args.skip_nolds:
+        version = nolds_version(args.nolds_python)
+        if version is None:
+            print(f"nolds not found at {args.nolds_python}: skipping it (see the docstring)")
+        else:
+            nolds_python = args.nolds_python
+            print(f"nolds {version.split()[0]} on Python {version.split()[1]}")
+    estimators = ["full"] + ([] if args.no_scalar else ["scalar"])
+    estimators += ["embedded"] if args.embedded else []
+    tasks = []
+    for name in names:
+        is_flow = zoo.get(name).is_flow
+        for rate in args.rates if is_flow else [1.0]:
+            for n in args.lengths:
+                for noise in args.noise:
+                    tasks.append(
+                        {
+                            "name": name,
+                            "ref": refs[name],
+                            "rate": rate,
+                            "n": n,
+                            "noise": noise,
+                            "estimators": estimators,
+                            "nolds_python": nolds_python,
+                            "nolds_n": args.nolds_n,
+                        }
+                    )
+    # Big cells first, so that the pool does not end waiting on one slow task.
+    tasks.sort(key=lambda t: -t["n"] * zoo.get(t["name"]).state_dim)
+    rows = [row for _, row in _map(run_cell, tasks, args.workers, "cells")]
+    summary = summarize(rows, refs)
+    text = markdown(rows, refs, summary["aggregates"])
+    print(text)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    seconds = time.perf_counter() - t_start
+    meta = {"argv": sys.argv[1:], "seconds": seconds, "workers": args.workers}
+    (out / "zoo.json").write_text(
+        json.dumps({"meta": meta, "rows": rows, **summary}, indent=1) + "\n"
+    )
+    (out / "zoo.md").write_text(text)
+    print(
+        f"wrote {out / 'zoo.json'} and {out / 'zoo.md'} ({seconds:.0f} s, {args.workers} workers)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
