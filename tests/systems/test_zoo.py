@@ -1,5 +1,7 @@
 """The benchmark zoo: registry, Jacobians, literature spectra and exact identities."""
 
+import os
+
 import numpy as np
 import pytest
 
@@ -79,8 +81,11 @@ def test_step_tangent_matches_finite_differences(name):
 
 # -- literature spectra -------------------------------------------------------------------
 def _model_reference(system, time_units, n_traj=4):
-    x0 = attractor_states(system, batch=n_traj, spacing=50)
     steps = int(time_units / system.dt) if system.is_flow else int(time_units)
+    # Starts one run length apart on one orbit: the runs cover disjoint stretches
+    # of it, so their spread is an honest standard error even where nearby
+    # orbits take longer than the run to separate (Thomas: ln(1e6)/0.035 = 400).
+    x0 = attractor_states(system, batch=n_traj, spacing=steps)
     transient = int(20 / system.dt) if system.is_flow else 100
     return lyapest.global_spectrum(system, x0, n_steps=steps, transient=transient)
 
@@ -88,14 +93,16 @@ def _model_reference(system, time_units, n_traj=4):
 WITH_LITERATURE = [n for n in ALL if zoo.get(n).facts.exponents is not None]
 #: Checked in every run: the maps and two cheap flows (the exact spectra have
 #: tests of their own below); the other flows are
-#: checked by the slow test (``-m slow``) and by ``benchmarks/bench_zoo.py``.
+#: checked by the slow test (``LYAPEST_RUN_SLOW=1 pytest -m slow``, 5 min).
 LITERATURE_FAST = [
     n
     for n in WITH_LITERATURE
     if (not zoo.get(n).is_flow and not zoo.get(n).facts.exact)
     or n in ("chua", "diffusionless_lorenz")
 ]
-LITERATURE_SLOW = [n for n in WITH_LITERATURE if n not in LITERATURE_FAST]
+LITERATURE_SLOW = [
+    n for n in WITH_LITERATURE if n not in LITERATURE_FAST and not zoo.get(n).facts.exact
+]
 
 
 def _check_literature(name, time_units, iterations, n_traj):
@@ -115,6 +122,10 @@ def test_model_spectrum_matches_literature(name):
 
 
 @pytest.mark.slow
+@pytest.mark.skipif(
+    not os.environ.get("LYAPEST_RUN_SLOW"),
+    reason="5 min of long model runs: set LYAPEST_RUN_SLOW=1 to run them",
+)
 @pytest.mark.parametrize("name", LITERATURE_SLOW)
 def test_model_spectrum_matches_literature_long(name):
     _check_literature(name, 500.0, 100_000, 8)
