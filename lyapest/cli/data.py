@@ -286,9 +286,11 @@ def _run_compare(args: argparse.Namespace) -> int:
     earlier = _existing_files(args.out)
     written = write_report(result, args.out, command=_compare_command(args, args.dataset or spec))
     m = result.metrics
+    rho = m["suple_spearman"]  # None (JSON null) where no held-out state is covered
+    rho_text = "n/a" if rho is None or not np.isfinite(rho) else f"{rho:.4f}"
     print(
         f"{system.name} / {info['name']}: {m['dataset']['n_train_transitions']:,} training "
-        f"transitions, SuPLE Spearman {m['suple_spearman']:.4f} (covered held-out states, "
+        f"transitions, SuPLE Spearman {rho_text} (covered held-out states, "
         f"{m['held_out']['horizon_seconds']:g} s), in {time.perf_counter() - start:.0f} s"
     )
     for target in m["targets"]:
