@@ -49,7 +49,8 @@ from scipy.stats import spearmanr
 from lyapest import SampleLyapunov, TrajectoryDataset, local_maps, model_spectrum
 from lyapest.datasets import BUILTIN, builtin_names, load_builtin
 from lyapest.landscape import reference_state, resolve_grid
-from lyapest.local_maps import KERNELS, LocalFit, LocalLinearMaps, _polynomial_features
+from lyapest.local_maps import KERNELS, LocalFit, LocalLinearMaps
+from lyapest.lstsq import polynomial_features
 from lyapest.spectrum import accumulate_log_stretch, suple, to_rate
 
 HORIZON = 10
@@ -91,7 +92,7 @@ class BeforeLocalMaps(LocalLinearMaps):
         periodic = box > 0
         dz[..., periodic] -= box[periodic] * np.round(dz[..., periodic] / box[periodic])
         unit = dz / h[:, None, None]
-        design = _polynomial_features(unit, self.order)
+        design = polynomial_features(unit, self.order)
         target = self._displacement[idx] + dz[..., :n] * self.scale_[:n]
         weights = KERNELS[self.kernel](np.minimum(dist / (h[:, None] * (1 + 1e-12)), 1.0))
         weights = np.where(radius[:, None] > 0, weights, 1.0)
@@ -160,18 +161,18 @@ class FittedMaps:
 
     def __init__(self, est: SampleLyapunov) -> None:
         captured = []
-        solve = local_maps._centred_lstsq
+        solve = local_maps.centred_lstsq
 
         def capture(xc, yc, n_linear, ridge):
             out = solve(xc, yc, n_linear, ridge)
             captured.append(out[0])
             return out
 
-        local_maps._centred_lstsq = capture
+        local_maps.centred_lstsq = capture
         try:
             self.seconds, self.fit = timed(lambda: est.fit_diagnostics_)
         finally:
-            local_maps._centred_lstsq = solve
+            local_maps.centred_lstsq = solve
         self.coef = np.concatenate(captured)  # (N, p - 1, n), radius-normalised regressors
         self.est, self.maps, self.ds = est, est.maps_, est._dataset
         self.sample_of_row = np.flatnonzero(self.maps._row_of_sample >= 0)

@@ -29,7 +29,6 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 from functools import partial
-from itertools import combinations_with_replacement, product
 from math import comb
 
 import numpy as np
@@ -39,6 +38,8 @@ from sklearn.utils.validation import check_is_fitted
 
 from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
+from lyapest.lstsq import centred_lstsq, polynomial_features
+from lyapest.neighbours import GhostTree
 from lyapest.validation import (
     as_actions,
     as_states,
@@ -181,20 +182,6 @@ class LocalFit:
     rank: np.ndarray
     radius: np.ndarray
     degenerate: np.ndarray
-
-
-def _polynomial_features(unit: np.ndarray, order: int) -> np.ndarray:
-    """Monomials of degree 1..order of the last axis (no constant), shape (..., p - 1)."""
-    d = unit.shape[-1]
-    cols = [unit]
-    for degree in range(2, order + 1):
-        combos = np.array(list(combinations_with_replacement(range(d), degree)))
-        # Factor by factor: far cheaper than np.prod over a short last axis.
-        monomials = np.take(unit, combos[:, 0], axis=-1)
-        for factor in combos[:, 1:].T:
-            monomials *= np.take(unit, factor, axis=-1)
-        cols.append(monomials)
-    return np.concatenate(cols, axis=-1)
 
 
 class LocalLinearMaps(BaseEstimator):
@@ -376,7 +363,7 @@ class LocalLinearMaps(BaseEstimator):
         self.scale_ = scale
         self.boxsize_ = box
         self.tree_ = cKDTree(z, boxsize=box if np.any(box > 0) else None)
-        self._search = _GhostTree(z, box, self.tree_) if np.any(box > 0) else None
+        self._search = GhostTree(z, box, self.tree_) if np.any(box > 0) else None
         self.n_samples_fit_ = trans.index.size
         self._z = z
         self._states = trans.states
@@ -530,7 +517,7 @@ class LocalLinearMaps(BaseEstimator):
         periodic = box > 0
         dz[..., periodic] -= box[periodic] * np.round(dz[..., periodic] / box[periodic])
         unit = dz / h[:, None, None]  # |unit| <= 1: regressors of order one
-        design = _polynomial_features(unit, self.order)  # (batch, k, p - 1), no intercept column
+        design = polynomial_features(unit, self.order)  # (batch, k, p - 1), no intercept column
 
         # Target: successor relative to the query, s'_j - s_q, wrapped piecewise.
         target = self._displacement[idx] + dz[..., :n] * self.scale_[:n]
@@ -544,7 +531,7 @@ class LocalLinearMaps(BaseEstimator):
         root = np.sqrt(omega)[..., None]
         xc = root * (design - x_mean[:, None, :])
         yc = root * (target - y_mean[:, None, :])
-        coef, rank, sing_lin = _centred_lstsq(xc, yc, d, self.ridge)
+        coef, rank, sing_lin = centred_lstsq(xc, yc, d, self.ridge)
         with np.errstate(divide="ignore", invalid="ignore"):
             condition = np.where(sing_lin[:, -1] > 0, sing_lin[:, 0] / sing_lin[:, -1], np.inf)
         intercept = y_mean - (x_mean[:, None, :] @ coef)[:, 0, :]
@@ -663,168 +650,3 @@ class LocalLinearMaps(BaseEstimator):
 
 
 _FIELDS = tuple(LocalFit.__dataclass_fields__)
-#: Singular values below this fraction of the largest count as zero (numerical rank).
-_RCOND = 1e-13
-#: Designs whose condition number provably stays below this are solved by QR; the
-#: others (thin or degenerate neighbourhoods) by the truncated SVD. At this bound the
-#: two solutions agree to ~1e-10 relative (both are backward stable).
-_QR_MAX_CONDITION = 1e6
-
-
-def _centred_lstsq(xc, yc, n_linear: int, ridge: float):
-    """Weighted, centred local least squares for a batch of neighbourhoods.
-
-    Solves ``min ||yc - xc β||² + ridge ||β||²`` per neighbourhood as a
-    truncated SVD would (:func:`_svd_lstsq`), but by one Householder QR of
-    ``[xc | yc]`` wherever the design is provably well conditioned: about 2.5
-    times cheaper than the SVD, and as accurate there.
-
-    Parameters
-    ----------
-    xc : ndarray of shape (batch, k, q)
-        Weighted, centred design (no intercept column); its first
-        ``n_linear`` columns are the linear regressors.
-    yc : ndarray of shape (batch, k, n)
-        Weighted, centred targets.
-    n_linear : int
-    ridge : float
-
-    Returns
-    -------
-    coef : ndarray of shape (batch, q, n)
-    rank : ndarray of int of shape (batch,)
-        Numerical rank of ``xc`` (singular values above ``_RCOND`` of the largest).
-    sing_lin : ndarray of shape (batch, n_linear)
-        Singular values of the linear columns ``xc[..., :n_linear]``, descending.
-    """
-    batch, _, q = xc.shape
-    # [xc | yc] = Q [[R, Qᵀyc], [0, *]]: the solution is R⁻¹ (Qᵀ yc), Q never formed.
-    r = np.linalg.qr(np.concatenate([xc, yc], axis=-1), mode="r")
-    r11, qty = r[:, :q, :q], r[:, :q, q:]
-    if ridge > 0:
-        # ||xc β - yc||² = ||R β - Qᵀyc||² + const: the ridge problem is least squares on
-        # R with sqrt(ridge) I appended as rows (solved by the same triangular step).
-        pad = np.zeros((batch, q, q + yc.shape[-1]))
-        pad[:, np.arange(q), np.arange(q)] = np.sqrt(ridge)
-        r_ridge = np.linalg.qr(np.concatenate([r[:, :q], pad], axis=1), mode="r")
-        r_solve, qty = r_ridge[:, :q, :q], r_ridge[:, :q, q:]
-    else:
-        r_solve = r11
-    diag = np.abs(np.diagonal(r11, axis1=1, axis2=2))
-    # cond(R) >= max|r_ii| / min|r_ii|: a cheap necessary test before inverting.
-    fast = diag.min(axis=1) > diag.max(axis=1) / _QR_MAX_CONDITION
-    coef = np.empty((batch, q, yc.shape[-1]))
-    rank = np.full(batch, q)
-    sing_lin = np.empty((batch, n_linear))
-    if fast.any():
-        rows = _Rows(fast)
-        r_fast = rows.take(r11)
-        # |R⁻¹| <= M(R)⁻¹ elementwise, M(R) the comparison matrix (|r_ii| on the diagonal,
-        # -|r_ij| above it; Higham, Accuracy and Stability, Thm 8.12): one solve bounds
-        # ||R⁻¹||_inf, and cond_2(R) <= q cond_inf(R). R is triangular, so LU does not pivot.
-        comparison = -np.abs(r_fast)
-        comparison[:, np.arange(q), np.arange(q)] *= -1.0
-        inv_bound = np.linalg.solve(comparison, np.ones((len(r_fast), q, 1)))[..., 0].max(axis=1)
-        with np.errstate(over="ignore", invalid="ignore"):
-            bound = q * np.abs(r_fast).sum(axis=2).max(axis=1) * inv_bound
-        fast[rows.index] = bound <= _QR_MAX_CONDITION
-        rows = _Rows(fast)
-        rows.put(coef, np.linalg.solve(rows.take(r_solve), rows.take(qty)))
-        # R's leading block has the singular values of the leading columns (QR is orthogonal).
-        rows.put(
-            sing_lin, np.linalg.svd(rows.take(r11)[:, :n_linear, :n_linear], compute_uv=False)
-        )
-    slow = np.flatnonzero(~fast)
-    if slow.size:
-        coef[slow], rank[slow], sing_lin[slow] = _svd_lstsq(xc[slow], yc[slow], n_linear, ridge)
-    return coef, rank, sing_lin
-
-
-class _GhostTree:
-    """k nearest neighbours on a torus from a plain KD-tree over ghost-padded points.
-
-    cKDTree's periodic ``boxsize`` makes queries about 1.3 times slower than
-    in a plain tree. Here the samples within ``margin`` of a period's edge are
-    copied one period over, and a plain tree indexes the padded set: for a
-    query whose k-th neighbour lies within ``margin`` of it, the k nearest
-    padded points are the k nearest samples on the torus (two copies of one
-    sample are a period apart, farther than twice the margin), with the same
-    distances. The other queries go to the periodic tree.
-
-    Parameters
-    ----------
-    z : ndarray of shape (N, d)
-        Points in ``[0, box)`` on the periodic coordinates.
-    box : ndarray of shape (d,)
-        Periods, 0 where not periodic.
-    periodic_tree : cKDTree
-        Over ``z`` with ``boxsize=box``: the fallback.
-    margin : float, default=0.25
-        Padding, as a fraction of each period (below one half).
-    """
-
-    def __init__(self, z, box, periodic_tree, margin: float = 0.25) -> None:
-        periodic = np.flatnonzero(box > 0)
-        points, rows = [], []
-        for shift in product((0, 1, -1), repeat=periodic.size):
-            keep = np.ones(len(z), dtype=bool)
-            offset = np.zeros(z.shape[1])
-            for dim, sign in zip(periodic, shift, strict=True):
-                offset[dim] = sign * box[dim]
-                if sign == 1:  # near 0: its copy one period up neighbours queries near the top
-                    keep &= z[:, dim] < margin * box[dim]
-                elif sign == -1:
-                    keep &= z[:, dim] >= (1.0 - margin) * box[dim]
-            points.append(z[keep] + offset)
-            rows.append(np.flatnonzero(keep))
-        self.tree = cKDTree(np.vstack(points))
-        self.rows = np.concatenate(rows)
-        self.reach = margin * box[periodic].min()
-        self.periodic_tree = periodic_tree
-
-    def query(self, zq, k: int):
-        """Distances and indices into ``z`` of the k nearest points, shape (batch, k)."""
-        dist, idx = self.tree.query(zq, k=k)
-        dist, idx = dist.reshape(len(zq), k), self.rows[idx.reshape(len(zq), k)]
-        far = np.flatnonzero(~(dist[:, -1] <= self.reach))
-        if far.size:
-            far_dist, far_idx = self.periodic_tree.query(zq[far], k=k)
-            dist[far], idx[far] = far_dist.reshape(-1, k), far_idx.reshape(-1, k)
-        return dist, idx
-
-
-class _Rows:
-    """Rows of a batch picked by a mask, without copies when the mask keeps them all."""
-
-    def __init__(self, mask: np.ndarray) -> None:
-        self.all = bool(mask.all())
-        self.index = np.flatnonzero(mask)
-
-    def take(self, array: np.ndarray) -> np.ndarray:
-        return array if self.all else array[self.index]
-
-    def put(self, out: np.ndarray, values: np.ndarray) -> None:
-        if self.all:
-            out[...] = values
-        else:
-            out[self.index] = values
-
-
-def _svd_lstsq(xc, yc, n_linear: int, ridge: float):
-    """Truncated-SVD solution of :func:`_centred_lstsq`, robust to any rank.
-
-    The SVD of the weighted design avoids squaring its condition number in
-    normal equations; singular values below ``_RCOND`` of the largest are
-    dropped (minimum-norm solution).
-    """
-    u_svd, sing, vt = np.linalg.svd(xc, full_matrices=False)
-    keep = sing > _RCOND * sing[:, :1]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        filt = np.where(keep, sing / (sing**2 + ridge), 0.0)
-    # Degeneracy is about the linear part (do the neighbours span every direction?):
-    # higher-order monomials of a thin attractor are nearly collinear by nature.
-    same = xc.shape[-1] == n_linear
-    sing_lin = sing if same else np.linalg.svd(xc[..., :n_linear], compute_uv=False)
-    # Batched matmuls (BLAS) rather than one many-operand einsum.
-    coef = vt.transpose(0, 2, 1) @ (filt[..., None] * (u_svd.transpose(0, 2, 1) @ yc))
-    return coef, keep.sum(axis=1), sing_lin

@@ -7,14 +7,9 @@ from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 
 from lyapest import LocalLinearMaps, TrajectoryDataset, record, systems
-from lyapest.local_maps import (
-    KERNELS,
-    _centred_lstsq,
-    _GhostTree,
-    _svd_lstsq,
-    default_n_neighbors,
-    n_coefficients,
-)
+from lyapest.local_maps import KERNELS, default_n_neighbors, n_coefficients
+from lyapest.lstsq import centred_lstsq, svd_lstsq
+from lyapest.neighbours import GhostTree
 
 A_TRUE = np.array([[0.9, 0.2, 0.0], [-0.1, 0.7, 0.3], [0.0, 0.05, -0.5]])
 B_TRUE = np.array([[0.0], [1.0], [0.5]])
@@ -295,8 +290,8 @@ def test_qr_solution_matches_the_truncated_svd(ridge):
     xc = np.concatenate([full[0], thin[0]])
     yc = np.concatenate([full[1], thin[1]])
     xc[5, :, 2] *= 1e-9  # badly scaled column: falls back to the SVD
-    coef, rank, sing_lin = _centred_lstsq(xc, yc, 4, ridge)
-    ref_coef, ref_rank, ref_sing = _svd_lstsq(xc, yc, 4, ridge)
+    coef, rank, sing_lin = centred_lstsq(xc, yc, 4, ridge)
+    ref_coef, ref_rank, ref_sing = svd_lstsq(xc, yc, 4, ridge)
     np.testing.assert_array_equal(rank, ref_rank)
     assert ridge > 0 or np.all(rank[40:] == 9)
     np.testing.assert_allclose(coef, ref_coef, rtol=1e-9, atol=1e-9 * np.abs(ref_coef).max())
@@ -314,7 +309,7 @@ def test_ghost_tree_finds_the_periodic_neighbours():
     box = np.array([2.0, 0.0, 3.0])
     z = rng.uniform(0, 1, size=(3000, 3)) * np.where(box > 0, box, 1.0)
     periodic = cKDTree(z, boxsize=np.where(box > 0, box, 0.0))
-    ghost = _GhostTree(z, box, periodic)
+    ghost = GhostTree(z, box, periodic)
     # Queries at the seams, in the middle, and far outside the data (the fallback).
     q = np.vstack(
         [
