@@ -22,7 +22,7 @@ The layers, bottom up (see ``docs/architecture.md``):
 from lyapest import systems
 from lyapest.classic import max_lyapunov, rosenstein, wolf
 from lyapest.conventions import seconds_to_steps, wrap_periodic
-from lyapest.dataset import TrajectoryDataset, Transitions, record
+from lyapest.dataset import TrajectoryDataset, Transitions
 from lyapest.datasets import load_builtin
 from lyapest.embedding import (
     choose_embedding,
@@ -37,6 +37,7 @@ from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
 from lyapest.local_maps import LocalFit, LocalLinearMaps
 from lyapest.minari import from_minari
 from lyapest.model import GlobalSpectrum, global_spectrum, model_spectrum
+from lyapest.recording import record
 from lyapest.sample import AlongSpectra, SampleGlobalSpectrum, SampleLyapunov
 from lyapest.smoothing import estimate_smoothing, smooth
 from lyapest.spectrum import max_le, suple, truncated_spectra, windowed_spectra

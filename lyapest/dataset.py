@@ -6,8 +6,9 @@ coordinates are periodic. Episodes are contiguous runs of samples in time
 order; a transition ``(s_t, a_t, s_{t+1})`` exists only inside an episode, never
 across the boundary between two episodes.
 
-:func:`record` produces such a dataset from a :class:`~lyapest.systems.System`
-with exploratory, temporally correlated (Ornstein–Uhlenbeck) actions.
+:func:`~lyapest.recording.record` produces such a dataset from a
+:class:`~lyapest.systems.System` with exploratory, temporally correlated
+(Ornstein–Uhlenbeck) actions; it is re-exported here as ``lyapest.dataset.record``.
 """
 
 from __future__ import annotations
@@ -21,12 +22,12 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from lyapest.conventions import wrap_periodic
-from lyapest.validation import as_states, nonnegative_int, positive_float, positive_int
+from lyapest.validation import positive_float, positive_int
 
 if TYPE_CHECKING:
     from lyapest.systems.base import System
 
-__all__ = ["TrajectoryDataset", "Transitions", "record", "check_matches"]
+__all__ = ["TrajectoryDataset", "Transitions", "record", "check_matches"]  # noqa: F822 (lazy)
 
 #: Version of the on-disk layout written by :meth:`TrajectoryDataset.save`.
 FORMAT_VERSION = 1
@@ -689,106 +690,10 @@ def check_matches(
         )
 
 
-def record(
-    system,
-    starts,
-    n_steps: int,
-    *,
-    action_scale=1.0,
-    correlation_time: float | None = None,
-    transient: int = 0,
-    seed: int | np.random.Generator | None = None,
-) -> TrajectoryDataset:
-    """Record episodes of a system driven by exploratory Ornstein–Uhlenbeck actions.
+def __getattr__(name: str):
+    # ``record`` lives in lyapest.recording (which imports this module): re-exported lazily.
+    if name == "record":
+        from lyapest.recording import record
 
-    All episodes are stepped together (one batched ``system.step`` per time
-    step). The action of every episode follows an independent
-    Ornstein–Uhlenbeck process per action coordinate, sampled exactly at the
-    control steps:
-
-    ``a_{k+1} = rho a_k + action_scale sqrt(1 - rho^2) xi_k``,
-    ``rho = exp(-dt / correlation_time)``, ``xi_k ~ N(0, 1)``,
-
-    started from its stationary law ``N(0, action_scale^2)``.
-
-    Parameters
-    ----------
-    system : System
-        Any :class:`~lyapest.systems.System` (its equations are only used to
-        produce the data).
-    starts : array_like of shape (n,) or (n_episodes, n)
-        Start state of each episode.
-    n_steps : int
-        Recorded steps per episode; each episode has ``n_steps + 1`` samples.
-    action_scale : float or array_like of shape (m,), default=1.0
-        Stationary standard deviation of the actions (in the action's units);
-        ``0`` records unforced motion. Ignored for an autonomous system.
-    correlation_time : float, optional
-        Correlation time of the actions, in the units of ``dt``. Default
-        ``10 * system.dt``.
-    transient : int, default=0
-        Steps run (with the same action process) and discarded before recording,
-        e.g. to reach an attractor.
-    seed : int or numpy.random.Generator, optional
-        Seed of the action noise; the same seed gives the same dataset.
-
-    Returns
-    -------
-    TrajectoryDataset
-        With the system's ``dt``, coordinate names and periods; periodic
-        coordinates wrapped to ``[-p/2, p/2)``.
-
-    Examples
-    --------
-    >>> from lyapest import systems
-    >>> ds = record(systems.get("pendulum"), [[0.0, 0.0], [1.0, 0.0]], 100, seed=0)
-    >>> ds.n_samples, ds.n_episodes, ds.action_dim
-    (202, 2, 1)
-    """
-    x, _ = as_states(starts, system.state_dim, "starts")
-    n_steps = positive_int(n_steps, "n_steps")
-    transient = nonnegative_int(transient, "transient")
-    m = system.action_dim
-    dt = float(system.dt)
-    tau = (
-        10.0 * dt
-        if correlation_time is None
-        else positive_float(correlation_time, "correlation_time")
-    )
-    scale = np.broadcast_to(np.asarray(action_scale, dtype=float), (m,)) if m else np.zeros(0)
-    if np.any(~np.isfinite(scale)) or np.any(scale < 0):
-        raise ValueError(f"action_scale={action_scale!r} must be finite and non-negative")
-    rng = np.random.default_rng(seed)
-    rho = np.exp(-dt / tau)
-    innovation = scale * np.sqrt(1.0 - rho**2)
-    n_ep = x.shape[0]
-    u = rng.standard_normal((n_ep, m)) * scale
-
-    states = np.empty((n_steps + 1, n_ep, system.state_dim))
-    actions = np.empty((n_steps + 1, n_ep, m))
-    for k in range(transient + n_steps + 1):
-        if k >= transient:
-            states[k - transient], actions[k - transient] = x, u
-        if k == transient + n_steps:
-            break
-        with np.errstate(over="ignore", invalid="ignore"):  # divergence is checked below
-            x = system.step(x, u)
-        u = rho * u + innovation * rng.standard_normal((n_ep, m))
-        if not np.all(np.isfinite(x)):
-            raise ValueError(
-                f"the system diverged after {k + 1} step(s); lower action_scale or choose "
-                "other starts"
-            )
-    # Episode-major layout: each episode's rows contiguous and in time order.
-    n_rows = n_ep * (n_steps + 1)
-    states = states.transpose(1, 0, 2).reshape(n_rows, system.state_dim)
-    actions = actions.transpose(1, 0, 2).reshape(n_rows, m)
-    return TrajectoryDataset(
-        states,
-        actions if m else None,
-        dt=dt,
-        episode_ids=np.repeat(np.arange(n_ep), n_steps + 1),
-        state_names=system.state_names,
-        action_names=system.action_names if m else None,
-        periods=system.periods,
-    )
+        return record
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
