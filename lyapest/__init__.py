@@ -10,8 +10,9 @@ The layers, bottom up (see ``docs/architecture.md``):
 * :mod:`lyapest.model`: model-based truncated and global spectra;
 * :mod:`lyapest.dataset`, :mod:`lyapest.local_maps`, :mod:`lyapest.sample`:
   spectra from recorded trajectories alone;
-* :mod:`lyapest.embedding`, :mod:`lyapest.classic`, :mod:`lyapest.smoothing`:
-  scalar or noisy observations;
+* :mod:`lyapest.embedding`, :mod:`lyapest.embedded_spectra`,
+  :mod:`lyapest.classic`, :mod:`lyapest.smoothing`: scalar or noisy
+  observations;
 * :mod:`lyapest.estimator`: the estimator protocol that the model
   (:class:`ModelEstimator`) and the data (:class:`SampleLyapunov`) implement;
 * :mod:`lyapest.landscape`, :mod:`lyapest.compare`, :mod:`lyapest.datasets`:
@@ -24,11 +25,11 @@ from lyapest.classic import max_lyapunov, rosenstein, wolf
 from lyapest.conventions import seconds_to_steps, wrap_periodic
 from lyapest.dataset import TrajectoryDataset, Transitions
 from lyapest.datasets import load_builtin
+from lyapest.embedded_spectra import embedded_spectrum
 from lyapest.embedding import (
     choose_embedding,
     delay_embed,
     embed_dataset,
-    embedded_spectrum,
     false_nearest_neighbors,
     mutual_information_lag,
 )

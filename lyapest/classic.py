@@ -11,7 +11,7 @@ information), the dimension (false nearest neighbours), the Theiler window
 (mean period), the length of the divergence curve (until it saturates) and the
 fit range (the longest stretch of constant slope), then runs
 :func:`rosenstein`. The full spectrum of an embedded series, with spurious
-exponents flagged, is :func:`lyapest.embedding.embedded_spectrum`.
+exponents flagged, is :func:`lyapest.embedded_spectra.embedded_spectrum`.
 
 References
 ----------

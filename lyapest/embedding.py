@@ -7,21 +7,8 @@ information (Fraser & Swinney 1986) and the dimension ``m`` by false nearest
 neighbours (Kennel, Brown & Abarbanel 1992) or Cao's method (Cao 1997). All
 neighbour searches use a :class:`scipy.spatial.cKDTree` queried in chunks,
 with a Theiler window that excludes temporal neighbours, so time and memory
-grow linearly with the series length (no distance matrix).
-
-Spurious exponents
-------------------
-The local linear maps of an ``m``-dimensional embedding of a ``d``-dimensional
-system have ``m`` exponents, of which only ``d`` belong to the system. The
-other ``m - d`` are *spurious*: they describe directions off the attractor
-that the data never probe, and they can take any value, including positive
-ones. :func:`embedded_spectrum` tells them apart with the time-reversal test of
-Parlitz (1992): the true exponents of the series reversed in time are the true
-exponents of the forward series with their signs flipped, while spurious ones
-do not flip. Exponents that fail the test are flagged in
-:attr:`EmbeddedSpectrum.spurious` and left out of
-:attr:`EmbeddedSpectrum.exponents`, so a spurious exponent is never reported
-as a real positive one.
+grow linearly with the series length (no distance matrix). Spectra of
+embedded series, spurious exponents flagged, are in :mod:`lyapest.embedded_spectra`.
 
 References
 ----------
@@ -34,9 +21,7 @@ References
    construction", Phys. Rev. A 45, 3403 (1992).
 .. [4] L. Cao, "Practical method for determining the minimum embedding
    dimension of a scalar time series", Physica D 110, 43 (1997).
-.. [5] U. Parlitz, "Identification of true and spurious Lyapunov exponents
-   from time series", Int. J. Bifurcation Chaos 2, 155 (1992).
-.. [6] J. Theiler, "Spurious dimension from correlation integrals of
+.. [5] J. Theiler, "Spurious dimension from correlation integrals of
    nonstationary time series", Phys. Rev. A 34, 2427 (1986).
 """
 
@@ -49,7 +34,7 @@ from scipy.spatial import cKDTree
 
 from lyapest.validation import nonnegative_int, positive_float, positive_int
 
-__all__ = [
+__all__ = [  # noqa: F822 (the spectrum of an embedding: lazy re-export)
     "delay_embed",
     "mutual_information",
     "mutual_information_lag",
@@ -605,9 +590,10 @@ def choose_embedding(
 
 
 # ---------------------------------------------------------------------------
-# datasets and spectra of embedded series
+# datasets of embedded series
 # ---------------------------------------------------------------------------
-def _episode_slices(n: int, episode_ids) -> tuple[list[slice], np.ndarray | None]:
+def episode_slices(n: int, episode_ids) -> tuple[list[slice], np.ndarray | None]:
+    """Slices of the contiguous episodes of ``n`` samples, and their labels (None: one)."""
     if episode_ids is None:
         return [slice(0, n)], None
     ids = np.asarray(episode_ids)
@@ -621,7 +607,7 @@ def _episode_slices(n: int, episode_ids) -> tuple[list[slice], np.ndarray | None
     return [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True)], labels
 
 
-def _resolve_embedding(arr, slices, dim, lag, method="fnn", max_dim=10) -> tuple[int, int]:
+def resolve_embedding(arr, slices, dim, lag, method="fnn", max_dim=10) -> tuple[int, int]:
     """Fill in the embedding parameters not given, from the longest episode."""
     longest = max(slices, key=lambda s: s.stop - s.start)
     if arr.ndim == 2 and arr.shape[1] > 1:
@@ -689,8 +675,8 @@ def embed_dataset(
 
     arr = as_series(x)
     dt = positive_float(dt, "dt")
-    slices, labels = _episode_slices(arr.shape[0], episode_ids)
-    dim, lag = _resolve_embedding(arr, slices, dim, lag, method, max_dim)
+    slices, labels = episode_slices(arr.shape[0], episode_ids)
+    dim, lag = resolve_embedding(arr, slices, dim, lag, method, max_dim)
     parts, ids = [], []
     for e, sl in enumerate(slices):
         length = sl.stop - sl.start
@@ -709,209 +695,11 @@ def embed_dataset(
     )
 
 
-@dataclass(frozen=True)
-class EmbeddedSpectrum:
-    """Lyapunov spectrum of a delay-embedded series, spurious exponents flagged.
+def __getattr__(name: str):
+    # The spectra of embedded series live in lyapest.embedded_spectra, which imports
+    # this module: re-exported lazily.
+    if name in ("EmbeddedSpectrum", "embedded_spectrum", "match_reversed"):
+        from lyapest import embedded_spectra
 
-    Attributes
-    ----------
-    exponents : ndarray of shape (n_real,)
-        The exponents that pass the time-reversal test, sorted in descending
-        order. Each is taken from the time direction in which it expands
-        (forward for ``lambda >= 0``, reversed for ``lambda < 0``): local maps
-        estimate expanding directions more reliably.
-    ci_low, ci_high : ndarray of shape (n_real,)
-        Bootstrap interval of each of those exponents (same direction).
-    forward : ndarray of shape (dim,)
-        All exponents of the forward series, descending.
-    backward : ndarray of shape (dim,)
-        All exponents of the time-reversed series with their signs flipped,
-        descending (the true ones should equal ``forward``'s).
-    spurious : ndarray of bool of shape (dim,)
-        True for the entries of ``forward`` with no counterpart in ``backward``.
-    dim, lag : int
-        Embedding dimension and delay (samples).
-    dt : float
-    forward_result, backward_result : SampleGlobalSpectrum
-        The two underlying estimates (``backward_result`` in reversed time).
-    """
-
-    exponents: np.ndarray
-    ci_low: np.ndarray
-    ci_high: np.ndarray
-    forward: np.ndarray
-    backward: np.ndarray
-    spurious: np.ndarray
-    dim: int
-    lag: int
-    dt: float
-    forward_result: object
-    backward_result: object
-
-    @property
-    def max_exponent(self) -> float:
-        """Largest real exponent (``-inf`` if none passed the test)."""
-        return float(self.exponents[0]) if self.exponents.size else -np.inf
-
-
-def match_reversed(forward, backward, rtol: float = 0.15, atol: float | None = None):
-    """Pair forward exponents with the sign-flipped exponents of the reversed series.
-
-    Both lists are sorted in descending order; a pair ``(f_i, g_j)`` may match
-    when ``|f_i - g_j| <= rtol * max(|f_i|, |g_j|) + atol``. Among monotone
-    pairings (``i < i'`` implies ``j < j'``) the one with most matches, then
-    smallest total difference, is chosen by dynamic programming.
-
-    Parameters
-    ----------
-    forward, backward : array_like of shape (m,)
-        Descending.
-    rtol : float, default=0.15
-        Relative tolerance.
-    atol : float, optional
-        Absolute tolerance (units of the exponents); default 5 % of the
-        largest ``|forward|``, which lets exponents near zero match.
-
-    Returns
-    -------
-    ndarray of int of shape (m,)
-        ``partner[i]`` is the index into ``backward`` matched with
-        ``forward[i]``, or -1 (a spurious exponent).
-    """
-    f = np.asarray(forward, dtype=float)
-    g = np.asarray(backward, dtype=float)
-    if atol is None:
-        atol = 0.05 * float(np.max(np.abs(f))) if f.size else 0.0
-    m, k = f.size, g.size
-    # score[i, j]: (matches, -cost) for f[:i] and g[:j], compared lexicographically.
-    matches = np.zeros((m + 1, k + 1), dtype=int)
-    cost = np.zeros((m + 1, k + 1))
-    move = np.zeros((m + 1, k + 1), dtype=int)  # 0: skip f, 1: skip g, 2: match
-    for i in range(1, m + 1):
-        for j in range(1, k + 1):
-            options = [
-                (matches[i - 1, j], -cost[i - 1, j], 0),
-                (matches[i, j - 1], -cost[i, j - 1], 1),
-            ]
-            diff = abs(f[i - 1] - g[j - 1])
-            if diff <= rtol * max(abs(f[i - 1]), abs(g[j - 1])) + atol:
-                options.append((matches[i - 1, j - 1] + 1, -(cost[i - 1, j - 1] + diff), 2))
-            best = max(options)
-            matches[i, j], cost[i, j], move[i, j] = best[0], -best[1], best[2]
-    partner = np.full(m, -1)
-    i, j = m, k
-    while i > 0 and j > 0:
-        if move[i, j] == 2:
-            partner[i - 1] = j - 1
-            i, j = i - 1, j - 1
-        elif move[i, j] == 0:
-            i -= 1
-        else:
-            j -= 1
-    return partner
-
-
-def embedded_spectrum(
-    x,
-    dt: float = 1.0,
-    *,
-    dim: int | None = None,
-    lag: int | None = None,
-    episode_ids=None,
-    estimator=None,
-    rtol: float = 0.15,
-    atol: float | None = None,
-) -> EmbeddedSpectrum:
-    """Lyapunov spectrum of a delay-embedded series, with spurious exponents removed.
-
-    The series is embedded (:func:`embed_dataset`) forwards and reversed in
-    time; the sample-based estimator (:class:`~lyapest.sample.SampleLyapunov`)
-    gives the global spectrum of each. Reversing time flips the sign of every
-    true exponent but not of the spurious ones (Parlitz 1992), so only the
-    forward exponents matched by a sign-flipped reversed exponent
-    (:func:`match_reversed`) are reported as real.
-
-    Parameters
-    ----------
-    x : array_like of shape (N,) or (N, c)
-        Observations every ``dt``.
-    dt : float, default=1.0
-    dim, lag : int, optional
-        Embedding; default :func:`choose_embedding`.
-    episode_ids : array_like of shape (N,), optional
-        Episode labels (each embedded and reversed on its own).
-    estimator : SampleLyapunov, optional
-        Unfitted estimator to use (cloned for each direction). Default
-        ``SampleLyapunov(theiler_window=lag, random_state=0)``: samples within
-        one delay share all but one coordinate with the query and only
-        resolve the flow direction.
-    rtol, atol : float
-        Tolerances of the time-reversal test (:func:`match_reversed`).
-
-    Returns
-    -------
-    EmbeddedSpectrum
-
-    Warns
-    -----
-    RuntimeWarning
-        When no exponent passes the test (the embedding or the data are
-        inadequate: try another ``dim`` or ``lag``, or more data).
-
-    Examples
-    --------
-    >>> from lyapest import systems
-    >>> henon = systems.get("henon")
-    >>> x = henon.rollout(henon.typical_state, n_steps=5000)[100:, 0]
-    >>> res = embedded_spectrum(x, dim=3)       # one dimension too many
-    >>> res.exponents.round(2), int(res.spurious.sum())
-    (array([ 0.42, -1.62]), 1)
-    """
-    import warnings
-
-    from sklearn.base import clone
-
-    from lyapest.sample import SampleLyapunov
-
-    arr = as_series(x)
-    dt = positive_float(dt, "dt")
-    slices, _ = _episode_slices(arr.shape[0], episode_ids)
-    dim, lag = _resolve_embedding(arr, slices, dim, lag)
-    forward_ds = embed_dataset(arr, dt, dim=dim, lag=lag, episode_ids=episode_ids)
-    reversed_ids = None if episode_ids is None else np.asarray(episode_ids)[::-1]
-    backward_ds = embed_dataset(arr[::-1], dt, dim=dim, lag=lag, episode_ids=reversed_ids)
-    if estimator is None:
-        estimator = SampleLyapunov(theiler_window=lag, random_state=0)
-    fwd = clone(estimator).fit(forward_ds).global_spectrum()
-    bwd = clone(estimator).fit(backward_ds).global_spectrum()
-    forward = fwd.exponents
-    backward = -bwd.exponents[::-1]
-    partner = match_reversed(forward, backward, rtol, atol)
-    real = partner >= 0
-    b_low, b_high = -bwd.ci_high[::-1], -bwd.ci_low[::-1]
-    use_fwd = forward[real] >= 0
-    pr = partner[real]
-    exponents = np.where(use_fwd, forward[real], backward[pr])
-    ci_low = np.where(use_fwd, fwd.ci_low[real], b_low[pr])
-    ci_high = np.where(use_fwd, fwd.ci_high[real], b_high[pr])
-    order = np.argsort(-exponents, kind="stable")
-    if not real.any():
-        warnings.warn(
-            "no exponent of the embedded series passes the time-reversal test: the "
-            "embedding or the data are inadequate (try another dim or lag, or more data)",
-            RuntimeWarning,
-            stacklevel=2,
-        )
-    return EmbeddedSpectrum(
-        exponents=exponents[order],
-        ci_low=ci_low[order],
-        ci_high=ci_high[order],
-        forward=forward,
-        backward=backward,
-        spurious=~real,
-        dim=dim,
-        lag=lag,
-        dt=dt,
-        forward_result=fwd,
-        backward_result=bwd,
-    )
+        return getattr(embedded_spectra, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

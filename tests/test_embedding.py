@@ -3,16 +3,16 @@
 import numpy as np
 import pytest
 
+import lyapest.embedded_spectra as embedded_spectra
 import lyapest.embedding as embedding
 from lyapest import TrajectoryDataset, systems
+from lyapest.embedded_spectra import embedded_spectrum, match_reversed
 from lyapest.embedding import (
     cao_dimension,
     choose_embedding,
     delay_embed,
     embed_dataset,
-    embedded_spectrum,
     false_nearest_neighbors,
-    match_reversed,
     mean_period,
     mutual_information,
     mutual_information_lag,
@@ -253,7 +253,7 @@ def test_henon_from_x_with_extra_dimensions(henon_x):
 
 
 def test_embedded_spectrum_warns_when_nothing_matches(monkeypatch, henon_x):
-    monkeypatch.setattr(embedding, "match_reversed", lambda f, b, r, a: np.full(len(f), -1))
+    monkeypatch.setattr(embedded_spectra, "match_reversed", lambda f, b, r, a: np.full(len(f), -1))
     with pytest.warns(RuntimeWarning, match="no exponent of the embedded series passes"):
         res = embedded_spectrum(henon_x[0][:2000])
     assert res.exponents.size == 0 and res.max_exponent == -np.inf
