@@ -32,7 +32,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from lyapest.dataset import TrajectoryDataset
 from rl.envs.base import LyapestEnv
-from rl.rewards import OnlineLandscapeReward
+from rl.lyapunov_rewards import OnlineLandscapeReward
 
 __all__ = ["states_from_observations", "replay_dataset", "relabel", "OnlineRefit"]
 
