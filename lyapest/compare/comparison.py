@@ -34,7 +34,8 @@ from lyapest.conventions import seconds_to_steps
 from lyapest.dataset import TrajectoryDataset
 from lyapest.estimator import ModelEstimator, SpectrumDiagnostics
 from lyapest.grid import default_horizon
-from lyapest.landscape import Landscape, _jsonable, compute_landscape, pairwise_landscapes
+from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
+from lyapest.landscape_result import jsonable
 from lyapest.local_maps import LocalLinearMaps, default_n_neighbors, n_coefficients
 from lyapest.sample import SampleLyapunov, auto_order, predictor_spectra
 from lyapest.spectrum import suple
@@ -411,11 +412,11 @@ def compare(
             "n_test": int(states.shape[0]),
             "test_fraction": test_fraction,
             "seed": seed,
-            "estimator": _jsonable(est.get_params()),
+            "estimator": jsonable(est.get_params()),
             "order": est.order_,
             "n_neighbors": est.maps_.n_neighbors_,
             "fit_dimension": p,
-            "system_parameters": _jsonable(
+            "system_parameters": jsonable(
                 {f.name: getattr(system, f.name) for f in dataclasses.fields(system)}
             ),
         },
@@ -438,7 +439,7 @@ def compare(
         ]
     return Comparison(
         system=system,
-        metrics=_jsonable(metrics),
+        metrics=jsonable(metrics),
         held_out_states=states,
         held_out_model=model,
         held_out_sample=sample,
