@@ -90,11 +90,13 @@ def test_sigint_to_the_sweep_stops_the_run_in_flight_and_keeps_the_finished_one(
     # Before the fix the sweep waited for the worker to finish the second run.
     sweep, results = _start_sweep(tmp_path)
     finished = _wait_for(sweep, results, "*/*/seed0/result.json")
-    _wait_for(sweep, results, "*/*/seed0/config.json", but=[finished.parent / "config.json"])
-    time.sleep(1.0)  # the second run is training
+    # The second run is training once it has evaluated (past its set-up: on a
+    # fresh install the first imports and model construction take seconds).
+    _wait_for(sweep, results, "*/*/seed0/eval.csv", but=[finished.parent / "eval.csv"])
     elapsed, err = _interrupt(sweep, whole_group=False)
-    assert elapsed < 5.0, f"the sweep took {elapsed:.1f} s to stop"
-    assert sweep.returncode == 130 and "interrupted" in err and "Traceback" not in err
+    assert elapsed < 5.0, f"the sweep took {elapsed:.1f} s to stop; stderr: {err}"
+    assert sweep.returncode == 130, f"exit status {sweep.returncode}; stderr: {err}"
+    assert "interrupted" in err and "Traceback" not in err
     assert json.loads(finished.read_text())["final"]["step"] == 1500
     assert sorted(results.glob("*/*/seed0/result.json")) == [finished]
     assert not _leftovers(results)
@@ -104,11 +106,11 @@ def test_ctrl_c_starts_no_queued_run(tmp_path):
     # The pool hands the worker the second run while the first trains; before
     # the fix, Ctrl-C stopped the first and the worker then trained the second.
     sweep, results = _start_sweep(tmp_path)
-    first = _wait_for(sweep, results, "*/*/seed0/config.json").parent
-    time.sleep(1.0)
+    first = _wait_for(sweep, results, "*/*/seed0/eval.csv").parent  # training (see above)
     elapsed, err = _interrupt(sweep, whole_group=True)
-    assert elapsed < 5.0, f"the sweep took {elapsed:.1f} s to stop"
-    assert sweep.returncode == 130 and "interrupted" in err and "Traceback" not in err
+    assert elapsed < 5.0, f"the sweep took {elapsed:.1f} s to stop; stderr: {err}"
+    assert sweep.returncode == 130, f"exit status {sweep.returncode}; stderr: {err}"
+    assert "interrupted" in err and "Traceback" not in err
     assert not list(results.glob("*/*/seed0/result.json"))
     assert [p.parent for p in results.glob("*/*/seed0/config.json")] == [first]
     assert not _leftovers(results)
