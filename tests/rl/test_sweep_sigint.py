@@ -33,6 +33,10 @@ train:
 """
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start_sweep(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
     results = tmp_path / "results"
     config = tmp_path / "sweep.yaml"
@@ -47,6 +51,10 @@ def _start_sweep(tmp_path: Path) -> tuple[subprocess.Popen, Path]:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,  # its own process group, as a shell gives a job
+        # A terminal's job gets SIGINT's default action; a job started in the
+        # background by a non-interactive shell (as CI may run pytest) inherits
+        # SIGINT ignored, and Python then rightly never raises KeyboardInterrupt.
+        preexec_fn=_default_sigint,
     )
     return sweep, results
 
