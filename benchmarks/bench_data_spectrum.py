@@ -13,7 +13,7 @@ horizon 10 steps (1 s):
 2. The 31⁴ landscape from data against the model's: both timed on states
    drawn uniformly from the 31⁴ grid (a full grid takes minutes) and
    extrapolated to its 923 521 states.
-3. An online refit's reward landscape (15⁴ grid, :data:`rl.rewards.ONLINE_GRIDS`)
+3. An online refit's reward landscape (15⁴ grid, :attr:`rl.tasks.Task.online_grid`)
    on a 180 000-transition buffer: the fit plus the landscape, before
    (the fit computed the local maps at every recorded sample, which a
    landscape never reads) and after, on a slice of the grid, extrapolated.
@@ -276,11 +276,11 @@ def online_buffer_costs(ds: TrajectoryDataset) -> None:
     import gymnasium as gym
     from stable_baselines3.common.buffers import ReplayBuffer
 
-    import rl.envs
+    from rl import tasks
     from rl.online import relabel, replay_dataset
     from rl.rewards import OnlineLandscapeReward
 
-    env = gym.make(rl.envs.ENV_IDS["double_pendulum"]).unwrapped
+    env = gym.make(tasks.get("double_pendulum").env_id).unwrapped
     tr = ds.transitions()
     n = tr.index.size
     buffer = ReplayBuffer(n, env.observation_space, env.action_space, device="cpu")
