@@ -277,8 +277,8 @@ def online_buffer_costs(ds: TrajectoryDataset) -> None:
     from stable_baselines3.common.buffers import ReplayBuffer
 
     from rl import tasks
+    from rl.lyapunov_rewards import OnlineLandscapeReward
     from rl.online import relabel, replay_dataset
-    from rl.rewards import OnlineLandscapeReward
 
     env = gym.make(tasks.get("double_pendulum").env_id).unwrapped
     tr = ds.transitions()

@@ -8,7 +8,7 @@ across the boundary between two episodes.
 
 :func:`~lyapest.recording.record` produces such a dataset from a
 :class:`~lyapest.systems.System` with exploratory, temporally correlated
-(Ornstein–Uhlenbeck) actions; it is re-exported here as ``lyapest.dataset.record``.
+(Ornstein–Uhlenbeck) actions.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from lyapest.validation import positive_float, positive_int
 if TYPE_CHECKING:
     from lyapest.systems.base import System
 
-__all__ = ["TrajectoryDataset", "Transitions", "record", "check_matches"]  # noqa: F822 (lazy)
+__all__ = ["TrajectoryDataset", "Transitions", "check_matches"]
 
 #: Version of the on-disk layout written by :meth:`TrajectoryDataset.save`.
 FORMAT_VERSION = 1
@@ -688,12 +688,3 @@ def check_matches(
             f"the dataset's periodic coordinates {mine} differ from {system.name}'s {theirs} "
             f"({', '.join(system.state_names)}); give periods= when building the dataset"
         )
-
-
-def __getattr__(name: str):
-    # ``record`` lives in lyapest.recording (which imports this module): re-exported lazily.
-    if name == "record":
-        from lyapest.recording import record
-
-        return record
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

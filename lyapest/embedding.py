@@ -34,7 +34,7 @@ from scipy.spatial import cKDTree
 
 from lyapest.validation import nonnegative_int, positive_float, positive_int
 
-__all__ = [  # noqa: F822 (the spectrum of an embedding: lazy re-export)
+__all__ = [
     "delay_embed",
     "mutual_information",
     "mutual_information_lag",
@@ -44,8 +44,6 @@ __all__ = [  # noqa: F822 (the spectrum of an embedding: lazy re-export)
     "choose_embedding",
     "EmbeddingChoice",
     "embed_dataset",
-    "embedded_spectrum",
-    "EmbeddedSpectrum",
 ]
 
 #: Queries per chunk in neighbour searches: bounds the working memory to
@@ -693,13 +691,3 @@ def embed_dataset(
     return TrajectoryDataset.from_arrays(
         np.concatenate(parts), dt=dt, episode_ids=np.concatenate(ids), state_names=names
     )
-
-
-def __getattr__(name: str):
-    # The spectra of embedded series live in lyapest.embedded_spectra, which imports
-    # this module: re-exported lazily.
-    if name in ("EmbeddedSpectrum", "embedded_spectrum", "match_reversed"):
-        from lyapest import embedded_spectra
-
-        return getattr(embedded_spectra, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -5,7 +5,7 @@ agent's own transitions, as stored in the stable-baselines3 replay buffer,
 are turned into a :class:`lyapest.TrajectoryDataset`
 (:func:`replay_dataset`), :class:`lyapest.SampleLyapunov` is refitted on
 them and the reward landscape rebuilt
-(:meth:`rl.rewards.OnlineLandscapeReward.refit`), and every reward stored in
+(:meth:`rl.lyapunov_rewards.OnlineLandscapeReward.refit`), and every reward stored in
 the buffer is recomputed with the new landscape (:func:`relabel`), so that
 the critic learns one reward, not a mixture of stale ones.
 
@@ -183,7 +183,7 @@ def relabel(buffer: ReplayBuffer, env: LyapestEnv, reward: Callable) -> int:
 
 
 class OnlineRefit(BaseCallback):
-    """Refit an :class:`~rl.rewards.OnlineLandscapeReward` on the replay buffer every K steps.
+    """Refit an online SuPLE reward (``OnlineLandscapeReward``) on the replay buffer every K steps.
 
     The first fit comes at the end of the rollout in which the run reaches
     ``first`` steps (SAC's ``learning_starts``: stable-baselines3 trains only

@@ -70,15 +70,12 @@ import numpy as np
 from lyapest.systems.base import System
 from lyapest.validation import as_actions, as_states, check_real
 
-__all__ = [  # noqa: F822 (the Lyapunov rewards: lazy re-export)
+__all__ = [
     "REWARDS",
     "SOURCES",
     "Reward",
     "QuadraticReward",
     "SparseReward",
-    "LandscapeReward",
-    "OnlineLandscapeReward",
-    "InterpolationCheck",
     "upright_error",
     "make_reward",
 ]
@@ -276,13 +273,3 @@ def _build(factory, key: str, *args, **options):
     except TypeError as exc:
         raise ValueError(f"bad option for reward {key!r}: {exc}") from None
     return factory(*args, **options)
-
-
-def __getattr__(name: str):
-    # The Lyapunov rewards live in rl.lyapunov_rewards, which imports this module
-    # (their base class): re-exported lazily.
-    if name in ("LandscapeReward", "OnlineLandscapeReward", "InterpolationCheck"):
-        from rl import lyapunov_rewards
-
-        return getattr(lyapunov_rewards, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -66,10 +66,10 @@ class Task:
         The environment class, or ``"module:Class"``.
     reward_grid : int, default=DEFAULT_REWARD_GRID
         Points per varied coordinate of the cached model and dataset reward
-        landscapes (:meth:`rl.rewards.LandscapeReward.from_model`).
+        landscapes (:meth:`rl.lyapunov_rewards.LandscapeReward.from_model`).
     online_grid : int, default=DEFAULT_ONLINE_GRID
         Points per varied coordinate of the online landscapes, rebuilt at
-        every refit (:class:`rl.rewards.OnlineLandscapeReward`).
+        every refit (:class:`rl.lyapunov_rewards.OnlineLandscapeReward`).
     reference_test_error : float, optional
         Test error in rad of a scripted controller that solves the task from
         rest on all test trajectories, drawn by ``suple table`` as what a good

@@ -10,8 +10,9 @@ from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
 from lyapest import record  # noqa: E402
 from rl import tasks  # noqa: E402
+from rl.lyapunov_rewards import LandscapeReward, OnlineLandscapeReward  # noqa: E402
 from rl.online import OnlineRefit, relabel, replay_dataset, states_from_observations  # noqa: E402
-from rl.rewards import LandscapeReward, OnlineLandscapeReward, make_reward  # noqa: E402
+from rl.rewards import make_reward  # noqa: E402
 from rl.wrappers import LyapunovReward  # noqa: E402
 
 
