@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -21,7 +21,7 @@ import numpy as np
 from lyapest.conventions import seconds_to_steps
 from lyapest.dataset import TrajectoryDataset
 from lyapest.datasets import resolve_dataset
-from lyapest.model import model_spectrum
+from lyapest.estimator import ModelEstimator, SpectrumEstimator
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import max_le, suple
 from lyapest.systems.base import System
@@ -93,10 +93,10 @@ class LandscapeReward(Reward):
         The grid it was computed on (for :meth:`check_interpolation`).
     source : {"model", "dataset"}, default="model"
         Where the landscape's spectra came from.
-    direct_spectra : callable, optional
-        ``direct_spectra(states) -> spectra`` of shape (batch, n), the same
-        spectra without the grid (for :meth:`direct`); default
-        :func:`lyapest.model_spectrum` over ``horizon``.
+    estimator : SpectrumEstimator, optional
+        A fitted estimator (:class:`lyapest.SpectrumEstimator`) of the same
+        spectra without the grid, for :meth:`direct`; default the model,
+        :class:`lyapest.ModelEstimator` over ``horizon``.
     """
 
     def __init__(
@@ -107,7 +107,7 @@ class LandscapeReward(Reward):
         horizon: int,
         grid,
         source: str = "model",
-        direct_spectra: Callable[[np.ndarray], np.ndarray] | None = None,
+        estimator: SpectrumEstimator | None = None,
     ) -> None:
         super().__init__(system)
         self.kind = _check_kind(kind)
@@ -115,7 +115,7 @@ class LandscapeReward(Reward):
         self.horizon = horizon
         self.grid = grid
         self.source = source
-        self._direct_spectra = direct_spectra or _ModelSpectra(system, horizon)
+        self.estimator = estimator or ModelEstimator(system, horizon).fit()
 
     @property
     def name(self) -> str:  # type: ignore[override]
@@ -223,16 +223,20 @@ class LandscapeReward(Reward):
             cache_dir=cache_dir,
             progress=progress,
         )
-        direct = _DatasetSpectra(dataset, estimator_params, horizon)
-        return cls._from_landscape(system, kind, land, grid, method, "dataset", direct)
+        # The fit is cheap: with on_degenerate="ignore" the local maps at the
+        # recorded samples wait for their first use (a cached landscape needs none).
+        direct = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
+        return cls._from_landscape(
+            system, kind, land, grid, method, "dataset", direct.fit(dataset)
+        )
 
     @classmethod
     def _from_landscape(
-        cls, system, kind, land, grid, method, source, direct_spectra
+        cls, system, kind, land, grid, method, source, estimator
     ) -> LandscapeReward:
         values = land.values("suple" if kind == "suple" else "max_le")
         interp = PeriodicGridInterpolator(land.axes, values, land.dims, system.periods, method)
-        return cls(system, kind, interp, land.horizon, grid, source, direct_spectra)
+        return cls(system, kind, interp, land.horizon, grid, source, estimator)
 
     @property
     def horizon_seconds(self) -> float:
@@ -245,7 +249,7 @@ class LandscapeReward(Reward):
     def direct(self, states) -> np.ndarray:
         """The same reward without the grid: spectra computed at the states themselves.
 
-        From :func:`lyapest.model_spectrum` for ``source="model"``, from the
+        From the reward's :attr:`estimator`: the model for ``source="model"``, the
         fitted :class:`lyapest.SampleLyapunov` for ``source="dataset"``.
 
         Parameters
@@ -257,7 +261,7 @@ class LandscapeReward(Reward):
         ndarray of shape (batch,)
         """
         x, _ = as_states(states, self.system.state_dim)
-        spectra = self._direct_spectra(x)
+        spectra = self.estimator.spectrum(x, horizon=self.horizon)
         return suple(spectra) if self.kind == "suple" else max_le(spectra)
 
     def check_interpolation(self, n_states: int = 1000, seed: int = 0) -> InterpolationCheck:
@@ -422,30 +426,6 @@ class OnlineLandscapeReward(Reward):
             f"horizon_seconds={self.horizon_seconds:g}, grid={self.grid!r}, "
             f"n_fits={self.n_fits})"
         )
-
-
-class _ModelSpectra:
-    """``model_spectrum`` over a fixed horizon (a class, so that rewards pickle)."""
-
-    def __init__(self, system: System, horizon: int) -> None:
-        self.system, self.horizon = system, horizon
-
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        return model_spectrum(self.system, x, self.horizon)
-
-
-class _DatasetSpectra:
-    """``SampleLyapunov.spectrum`` fitted on first use: a cached landscape needs no fit."""
-
-    def __init__(self, dataset: TrajectoryDataset, params: Mapping | None, horizon: int) -> None:
-        self.dataset, self.horizon = dataset, horizon
-        self.params = sample_estimator_params(params, horizon)  # as the landscape's
-        self._estimator: SampleLyapunov | None = None
-
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        if self._estimator is None:
-            self._estimator = SampleLyapunov(**self.params).fit(self.dataset)
-        return self._estimator.spectrum(x, horizon=self.horizon)
 
 
 def _check_kind(kind: str) -> str:
