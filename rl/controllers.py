@@ -37,6 +37,7 @@ import numpy as np
 import scipy.linalg
 
 from lyapest.systems.base import System
+from rl.envs.base import decode_observations
 
 __all__ = [
     "decode_observations",
@@ -47,38 +48,6 @@ __all__ = [
     "AcrobotSwingUp",
     "reference_controller",
 ]
-
-
-def decode_observations(system: System, observations) -> np.ndarray:
-    """States from environment observations (inverse of ``LyapestEnv.observations``).
-
-    Parameters
-    ----------
-    system : System
-    observations : array_like of shape (batch, obs_dim)
-        Per state coordinate ``(cos, sin)`` if it is periodic, else its value.
-
-    Returns
-    -------
-    ndarray of shape (batch, n)
-        Angles in ``(-pi, pi]``.
-    """
-    obs = np.atleast_2d(np.asarray(observations, dtype=float))
-    expected = system.state_dim + int(system.periodic_mask.sum())
-    if obs.shape[1] != expected:
-        raise ValueError(
-            f"observations have {obs.shape[1]} columns; {system.name} observations have {expected}"
-        )
-    states = np.empty((obs.shape[0], system.state_dim))
-    k = 0
-    for i, periodic in enumerate(system.periodic_mask):
-        if periodic:
-            states[:, i] = np.arctan2(obs[:, k + 1], obs[:, k])
-            k += 2
-        else:
-            states[:, i] = obs[:, k]
-            k += 1
-    return states
 
 
 def lqr_gain(system: System, state, q_diag, r: float = 1.0) -> np.ndarray:
@@ -308,18 +277,14 @@ class AcrobotSwingUp(ReferenceController):
 
     def swing_up(self, states):  # noqa: D102
         s = self.system
-        th1, w1, th2, w2 = states.T
+        w1, th2, w2 = states[:, 1], states[:, 2], states[:, 3]
         m11, m12, m22 = s.mass_matrix(th2)
-        k = s.m2 * s.l1 * s.lc2
-        g1 = (s.m1 * s.lc1 + s.m2 * s.l1) * s.gravity
-        g2 = s.m2 * s.lc2 * s.gravity
-        s12 = np.sin(th1 + th2)
-        # M q'' = (phi1, phi2 + tau): the same terms as DoublePendulum.dynamics.
-        phi1 = k * np.sin(th2) * (2.0 * w1 * w2 + w2 * w2) - g1 * np.sin(th1) - g2 * s12
-        phi2 = -k * np.sin(th2) * w1 * w1 - g2 * s12
+        # The elbow's acceleration is affine in the torque: its free part is the
+        # system's own field at zero torque, and each N·m adds 1 / (M22 - M12²/M11).
+        free = s.dynamics(states, np.zeros((len(states), 1)))[0][:, 3]
         elbow = s.wrap(states)[:, 2]
         accel = self.kp * (self.alpha * np.arctan(w1) - elbow) - self.kd * w2
-        tau = (m22 - m12 * m12 / m11) * accel - phi2 + m12 * phi1 / m11
+        tau = (m22 - m12 * m12 / m11) * (accel - free)
         deficit = self.energy_target - np.asarray(s.energy(states)).ravel()
         return (tau + self.energy_gain * deficit * w2)[:, None]
 

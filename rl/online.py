@@ -31,7 +31,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 
 from lyapest.dataset import TrajectoryDataset
-from rl.envs.base import LyapestEnv
+from rl.envs.base import LyapestEnv, decode_observations
 from rl.lyapunov_rewards import OnlineLandscapeReward
 
 __all__ = ["states_from_observations", "replay_dataset", "relabel", "OnlineRefit"]
@@ -55,22 +55,13 @@ def states_from_observations(env: LyapestEnv, obs) -> tuple[np.ndarray, np.ndarr
         that its true value may lie beyond it.
     """
     obs = np.asarray(obs, dtype=float)
-    states = np.empty((obs.shape[0], env.system.state_dim))
-    clipped = np.zeros(obs.shape[0], dtype=bool)
-    col = 0
     system = env.system
-    for i, (name, periodic) in enumerate(
-        zip(system.state_names, system.periodic_mask, strict=True)
-    ):
-        if periodic:
-            states[:, i] = np.arctan2(obs[:, col + 1], obs[:, col])
-            col += 2
-        else:
-            states[:, i] = obs[:, col]
-            # float32 observations: compare at float32 resolution.
-            bound = np.float32(env.observation_limits[name])
-            clipped |= np.abs(obs[:, col].astype(np.float32)) >= bound
-            col += 1
+    states = decode_observations(system, obs)
+    free = ~system.periodic_mask
+    names = [name for name, f in zip(system.state_names, free, strict=True) if f]
+    # float32 observations: compare at float32 resolution.
+    bounds = np.array([env.observation_limits[name] for name in names], dtype=np.float32)
+    clipped = (np.abs(states[:, free].astype(np.float32)) >= bounds).any(axis=1)
     return states, clipped
 
 

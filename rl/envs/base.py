@@ -30,7 +30,7 @@ from lyapest.validation import as_states
 from rl import tasks
 from rl.rewards import Reward, make_reward
 
-__all__ = ["LyapestEnv", "Canvas", "step_together"]
+__all__ = ["LyapestEnv", "Canvas", "step_together", "decode_observations"]
 
 # The rewards an environment computes itself: closed-form task rewards. The
 # Lyapunov rewards need a landscape and come through rl.wrappers.LyapunovReward.
@@ -328,3 +328,35 @@ LINK = (204, 77, 77)
 JOINT = (40, 40, 40)
 TRACK = (150, 150, 150)
 CART = (60, 90, 160)
+
+
+def decode_observations(system: System, observations) -> np.ndarray:
+    """States from environment observations (inverse of ``LyapestEnv.observations``).
+
+    Parameters
+    ----------
+    system : System
+    observations : array_like of shape (batch, obs_dim)
+        Per state coordinate ``(cos, sin)`` if it is periodic, else its value.
+
+    Returns
+    -------
+    ndarray of shape (batch, n)
+        Angles in ``(-pi, pi]``.
+    """
+    obs = np.atleast_2d(np.asarray(observations, dtype=float))
+    expected = system.state_dim + int(system.periodic_mask.sum())
+    if obs.shape[1] != expected:
+        raise ValueError(
+            f"observations have {obs.shape[1]} columns; {system.name} observations have {expected}"
+        )
+    states = np.empty((obs.shape[0], system.state_dim))
+    k = 0
+    for i, periodic in enumerate(system.periodic_mask):
+        if periodic:
+            states[:, i] = np.arctan2(obs[:, k + 1], obs[:, k])
+            k += 2
+        else:
+            states[:, i] = obs[:, k]
+            k += 1
+    return states
