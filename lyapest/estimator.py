@@ -49,7 +49,7 @@ from lyapest.dataset import TrajectoryDataset, check_matches
 from lyapest.grid import default_horizon
 from lyapest.model import model_spectrum
 from lyapest.systems.base import System
-from lyapest.validation import check_int, check_real, validate_params
+from lyapest.validation import check_int, log_base, validate_params
 
 __all__ = [
     "SpectrumEstimator",
@@ -166,7 +166,7 @@ class ModelEstimator(BaseEstimator):
     PARAM_CHECKS = {
         "horizon": partial(check_int, low=1, allow_none=True),
         "chunk_size": partial(check_int, low=1, allow_none=True),
-        "base": partial(check_real, low=0, low_inclusive=False, allow_none=True),
+        "base": log_base,
     }
 
     def __init__(
@@ -206,8 +206,6 @@ class ModelEstimator(BaseEstimator):
                 f"system={self.system!r} must be a System, e.g. lyapest.systems.get('pendulum')"
             )
         validate_params(self.get_params(), self.PARAM_CHECKS)
-        if self.base is not None and self.base == 1:
-            raise ValueError(f"base={self.base!r} must be a positive number other than 1")
         if dataset is not None:
             check_matches(self.system, dataset)
         self.state_dim_ = self.system.state_dim
@@ -280,9 +278,7 @@ def as_estimator(
     """
     if spectra is None:
         if base is not None:
-            base = float(base)
-            if not (math.isfinite(base) and base > 0 and base != 1):
-                raise ValueError(f"base={base!r} must be a positive number other than 1")
+            base = log_base(float(base))
         return ModelEstimator(system, base=base).fit()
     if not isinstance(spectra, SpectrumEstimator):
         raise ValueError(
