@@ -14,8 +14,20 @@ from lyapest.validation import as_actions, as_states, log_base, nonnegative_int,
 __all__ = ["model_spectrum", "global_spectrum", "GlobalSpectrum", "tangent_steps"]
 
 
+#: A state coordinate beyond this magnitude has escaped: one more step of a
+#: polynomial map (Hénon squares it) would overflow a double.
+ESCAPE_RADIUS = 1e100
+
+
 def tangent_steps(
-    system: System, x: np.ndarray, u: np.ndarray, n_steps: int, out: dict | None = None
+    system: System,
+    x: np.ndarray,
+    u: np.ndarray,
+    n_steps: int,
+    out: dict | None = None,
+    *,
+    escape_radius: float | None = None,
+    done: int = 0,
 ) -> Iterator[np.ndarray]:
     """Yield the step Jacobians along the trajectory from ``x`` under constant ``u``.
 
@@ -29,33 +41,19 @@ def tangent_steps(
     n_steps : int
     out : dict, optional
         Receives the final states under key ``"state"`` when the generator ends.
-    """
-    for _ in range(n_steps):
-        x, jac, _ = system.step_batch(x, u, tangent=True)
-        yield jac
-    if out is not None:
-        out["state"] = x
-
-
-#: A state coordinate beyond this magnitude has escaped: one more step of a
-#: polynomial map (Hénon squares it) would overflow a double.
-ESCAPE_RADIUS = 1e100
-
-
-def _bounded_steps(
-    system: System, x: np.ndarray, u: np.ndarray, n_steps: int, out: dict, done: int
-) -> Iterator[np.ndarray]:
-    """:func:`tangent_steps` that stops with a clear error when the orbit escapes.
-
-    ``done`` steps were taken before this call (for the message). A trajectory
-    that runs off to infinity has no Lyapunov spectrum; without this check it
-    would give NaN after a flood of overflow warnings.
+    escape_radius : float, optional
+        Stop with a ``ValueError`` when a coordinate leaves ``[-r, r]`` (or is
+        NaN): an orbit that runs off to infinity has no Lyapunov spectrum, and
+        would otherwise give NaN after a flood of overflow warnings. Long runs
+        (:func:`global_spectrum`) pass :data:`ESCAPE_RADIUS`.
+    done : int, default=0
+        Steps taken before this call, for the message.
     """
     for k in range(n_steps):
-        x_next, jac, _ = system._step(x, u, True, False)
+        x_next, jac, _ = system.step_batch(x, u, tangent=True)
         # One reduction per step (NaN fails the comparison too): cheap next to the step.
-        if not np.abs(x_next).max() < ESCAPE_RADIUS:
-            escaped = ~(np.abs(x_next) < ESCAPE_RADIUS).all(axis=1)
+        if escape_radius is not None and not np.abs(x_next).max() < escape_radius:
+            escaped = ~(np.abs(x_next) < escape_radius).all(axis=1)
             row = int(np.flatnonzero(escaped)[0])
             raise ValueError(
                 f"the orbit of {system.name} escaped to infinity after {done + k + 1} steps "
@@ -65,7 +63,8 @@ def _bounded_steps(
             )
         x = x_next
         yield jac
-    out["state"] = x
+    if out is not None:
+        out["state"] = x
 
 
 def model_spectrum(
@@ -233,7 +232,9 @@ def global_spectrum(
     frame = None
     update, close = _progress_bar(progress, transient + n_steps, "step", system.name)
     if transient:
-        warm = accumulate_log_stretch(_bounded_steps(system, x, u, transient, state, 0))
+        warm = accumulate_log_stretch(
+            tangent_steps(system, x, u, transient, state, escape_radius=ESCAPE_RADIUS)
+        )
         x, frame = state["state"], warm.frame
         update(transient)
 
@@ -243,7 +244,10 @@ def global_spectrum(
     running = []
     for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
         block: LogStretch = accumulate_log_stretch(
-            _bounded_steps(system, x, u, hi - lo, state, transient + lo), frame
+            tangent_steps(
+                system, x, u, hi - lo, state, escape_radius=ESCAPE_RADIUS, done=transient + lo
+            ),
+            frame,
         )
         x, frame = state["state"], block.frame
         total += block.total

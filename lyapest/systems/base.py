@@ -296,7 +296,7 @@ class System:
         """
         x, single = as_states(states, self.state_dim)
         u = as_actions(action, x.shape[0], self.action_dim)
-        x_next = self._step(x, u, False, False)[0]
+        x_next = self.step_batch(x, u)[0]
         return x_next[0] if single else x_next
 
     def step_with_tangent(self, states, action=None, *, action_tangent: bool = False):
@@ -318,7 +318,7 @@ class System:
         """
         x, _ = as_states(states, self.state_dim)
         u = as_actions(action, x.shape[0], self.action_dim)
-        x_next, a, b = self._step(x, u, True, action_tangent)
+        x_next, a, b = self.step_batch(x, u, tangent=True, action_tangent=action_tangent)
         return (x_next, a, b) if action_tangent else (x_next, a)
 
     def step_batch(
@@ -376,7 +376,7 @@ class System:
         out[0] = x
         for t, a in enumerate(actions):
             u = as_actions(a, x.shape[0], self.action_dim)
-            x = self._step(x, u, False, False)[0]
+            x = self.step_batch(x, u)[0]
             out[t + 1] = x
         return out[:, 0] if single else out
 
