@@ -7,11 +7,9 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 # The benchmark zoo lives in its own namespace: systems.get("zoo.chua").
 from lyapest.systems import zoo
-from lyapest.systems.base import FlowSystem, MapSystem, System, SystemFacts
+from lyapest.systems.base import FlowSystem, MapSystem, System, SystemFacts, instantiate
 from lyapest.systems.cartpole import CartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
 from lyapest.systems.double_pendulum import DoublePendulum
@@ -88,19 +86,4 @@ def get(name: str, **params) -> System:
         return zoo.get(key, **params)
     if key not in _REGISTRY:
         raise ValueError(f"unknown system {name!r}; available: {', '.join(available())}")
-    cls = _REGISTRY[key]
-    valid = (
-        [f.name for f in dataclasses.fields(cls) if f.init]
-        if dataclasses.is_dataclass(cls)
-        else []
-    )
-    unknown = sorted(set(params) - set(valid))
-    if valid and unknown:
-        raise ValueError(
-            f"bad parameters for system {key!r}: no parameter "
-            f"{', '.join(map(repr, unknown))}; its parameters are {', '.join(valid)}"
-        )
-    try:
-        return cls(**params)
-    except TypeError as exc:
-        raise ValueError(f"bad parameters for system {key!r}: {exc}") from None
+    return instantiate(_REGISTRY[key], params, f"system {key!r}")

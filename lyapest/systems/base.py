@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, is_dataclass
 from types import MappingProxyType
 from typing import ClassVar
 
@@ -39,7 +39,7 @@ from lyapest.conventions import wrap_periodic
 from lyapest.integrate import rk4_step
 from lyapest.validation import as_actions, as_states
 
-__all__ = ["SystemFacts", "System", "FlowSystem", "MapSystem"]
+__all__ = ["SystemFacts", "System", "FlowSystem", "MapSystem", "instantiate"]
 
 
 def _frozen_mapping() -> Mapping:
@@ -432,3 +432,33 @@ class MapSystem(System):
     def _step(self, x, u, tangent, action_tangent):
         f, a, b = self.dynamics(x, u, tangent or action_tangent)
         return f, a, b
+
+
+def instantiate(cls: type[System], params: Mapping, label: str) -> System:
+    """``cls(**params)`` for a registry: bad parameters are a ``ValueError`` naming them.
+
+    Parameters
+    ----------
+    cls : type of System
+    params : mapping
+        Keyword arguments of the dataclass.
+    label : str
+        How the messages name the system, e.g. ``"system 'pendulum'"``.
+
+    Raises
+    ------
+    ValueError
+        If a parameter does not exist (the message lists those that do) or the
+        constructor refuses a value.
+    """
+    valid = [f.name for f in fields(cls) if f.init] if is_dataclass(cls) else []
+    unknown = sorted(set(params) - set(valid))
+    if valid and unknown:
+        raise ValueError(
+            f"bad parameters for {label}: no parameter "
+            f"{', '.join(map(repr, unknown))}; its parameters are {', '.join(valid)}"
+        )
+    try:
+        return cls(**params)
+    except TypeError as exc:
+        raise ValueError(f"bad parameters for {label}: {exc}") from None

@@ -19,7 +19,7 @@ spectrum of any of them is :func:`lyapest.global_spectrum` on the model.
 
 from __future__ import annotations
 
-from lyapest.systems.base import System
+from lyapest.systems.base import System, instantiate
 from lyapest.systems.zoo import circuits, flows_classic, hyperchaotic, jerk, maps
 from lyapest.systems.zoo._facts import ZooFacts
 
@@ -72,10 +72,7 @@ def get(name: str, **params) -> System:
     key = _key(name)
     if key not in _REGISTRY:
         raise ValueError(f"unknown zoo system {name!r}; available: {', '.join(available())}")
-    try:
-        return _REGISTRY[key](**params)
-    except TypeError as exc:
-        raise ValueError(f"bad parameters for zoo system {key!r}: {exc}") from None
+    return instantiate(_REGISTRY[key], params, f"zoo system {key!r}")
 
 
 def table() -> list[dict]:
