@@ -49,10 +49,10 @@ from typing import Any
 
 import numpy as np
 
-from lyapest import systems as _systems
 from lyapest.estimator import SpectrumDiagnostics, SpectrumEstimator, as_estimator
 from lyapest.grid import (
     DEFAULT_POINTS,
+    _as_system,
     default_horizon,
     grid_states,
     parse_grid,
@@ -63,6 +63,7 @@ from lyapest.grid import (
     resolve_vary,
 )
 from lyapest.landscape_result import Landscape, jsonable
+from lyapest.progress import progress_bar
 from lyapest.spectrum import max_le, suple
 from lyapest.systems.base import System
 from lyapest.validation import positive_int
@@ -85,10 +86,6 @@ __all__ = [
 _MAX_STATES = 20_000_000
 
 
-def _as_system(system: System | str) -> System:
-    return _systems.get(system) if isinstance(system, str) else system
-
-
 def _rate_unit(system: System, base: float | None) -> str:
     log = "nat" if base is None else "bit" if base == 2 else f"log{base:g}"
     return f"{log}/s" if system.is_flow else f"{log}/step"
@@ -99,18 +96,6 @@ def _spectra_chunk(estimator, base_state, dims, axes, lo, hi, horizon, action, d
     """One chunk of a landscape; module level so that process pools can pickle it."""
     states = grid_states(base_state, dims, axes, lo, hi)
     return estimator.spectrum(states, action, horizon, return_diagnostics=diagnostics)
-
-
-def _progress_callback(progress, total: int, desc: str):
-    """``(update, close)`` for a tqdm bar, a user callable, or nothing."""
-    if callable(progress):
-        return progress, lambda: None
-    if not progress:
-        return (lambda n: None), lambda: None
-    from tqdm.auto import tqdm
-
-    bar = tqdm(total=total, unit="state", desc=desc, smoothing=0.1)
-    return bar.update, bar.close
 
 
 @dataclass(frozen=True)
@@ -230,7 +215,8 @@ def _run_jobs(jobs: Sequence[_Job], chunk_size, executor, update, diagnostics: b
 def _evaluate(jobs, chunk_size, executor, progress, desc: str, diagnostics: bool) -> list:
     """Landscapes (or ``(Landscape, SpectrumDiagnostics)`` pairs) of jobs, with progress."""
     chunk_size = positive_int(chunk_size, "chunk_size")
-    update, close = _progress_callback(progress, sum(math.prod(j.shape) for j in jobs), desc)
+    total = sum(math.prod(j.shape) for j in jobs)
+    update, close = progress_bar(progress, total, desc=desc, smoothing=0.1)
     try:
         values, diags = _run_jobs(jobs, chunk_size, executor, update, diagnostics)
     finally:

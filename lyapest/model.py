@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lyapest.progress import progress_bar
 from lyapest.spectrum import LogStretch, accumulate_log_stretch, to_rate
 from lyapest.systems.base import System
 from lyapest.validation import as_actions, as_states, log_base, nonnegative_int, positive_int
@@ -117,7 +118,7 @@ def model_spectrum(
     base = log_base(base)
     u = as_actions(action, x.shape[0], system.action_dim)
     out = np.empty(x.shape)
-    update, close = _progress_bar(progress, x.shape[0])
+    update, close = progress_bar(progress, x.shape[0], unit_scale=True)
     for start in range(0, x.shape[0], chunk_size):
         sl = slice(start, start + chunk_size)
         acc = accumulate_log_stretch(tangent_steps(system, x[sl], u[sl], horizon))
@@ -125,18 +126,6 @@ def model_spectrum(
         update(min(chunk_size, x.shape[0] - start))
     close()
     return out[0] if single else out
-
-
-def _progress_bar(progress, total, unit="state", desc="spectra"):
-    """``(update, close)`` for a tqdm bar, a user callable, or nothing."""
-    if callable(progress):
-        return progress, lambda: None
-    if not progress:
-        return (lambda n: None), lambda: None
-    from tqdm.auto import tqdm
-
-    bar = tqdm(total=total, unit=unit, desc=desc, unit_scale=True)
-    return bar.update, bar.close
 
 
 @dataclass(frozen=True)
@@ -230,7 +219,9 @@ def global_spectrum(
 
     state: dict = {}
     frame = None
-    update, close = _progress_bar(progress, transient + n_steps, "step", system.name)
+    update, close = progress_bar(
+        progress, transient + n_steps, "step", system.name, unit_scale=True
+    )
     if transient:
         warm = accumulate_log_stretch(
             tangent_steps(system, x, u, transient, state, escape_radius=ESCAPE_RADIUS)
