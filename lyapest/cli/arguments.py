@@ -116,8 +116,9 @@ def _existing_files(folder: Path) -> set[Path]:
     return set(folder.iterdir()) if folder.is_dir() else set()
 
 
-def _make_system(args: argparse.Namespace) -> System:
-    params: dict[str, float | int] = {}
+def _make_system(args: argparse.Namespace, defaults: dict | None = None) -> System:
+    """``--system`` with its ``--param`` values over ``defaults`` (e.g. a dataset's ``dt``)."""
+    params: dict[str, float | int] = dict(defaults or {})
     for text in args.param:
         for name, value in _assignments(text, "--param").items():
             params[name] = int(value) if name == "substeps" and value.is_integer() else value

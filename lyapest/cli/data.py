@@ -9,14 +9,13 @@ from pathlib import Path
 
 import numpy as np
 
-from lyapest import systems
 from lyapest.cli.arguments import (
     _add_progress_argument,
     _add_system_arguments,
-    _assignments,
     _existing_files,
     _load_dataset,
     _log_base,
+    _make_system,
     _nonnegative_int,
     _positive_int,
     _progress,
@@ -254,14 +253,7 @@ def _run_compare(args: argparse.Namespace) -> int:
     spec = args.dataset or f"{args.system}-rest"
     ds, info, kind = _load_dataset(spec, "--dataset", args.system)
     info["content_sha256"] = builtin.content_digest(ds)
-    params: dict[str, float | int] = {"dt": ds.dt, "substeps": max(1, round(ds.dt / 0.01))}
-    for text in args.param:
-        for name, value in _assignments(text, "--param").items():
-            params[name] = int(value) if name == "substeps" and value.is_integer() else value
-    try:
-        system = systems.get(args.system, **params)
-    except ValueError as exc:
-        raise UsageError(f"--param: {exc}") from None
+    system = _make_system(args, {"dt": ds.dt, "substeps": max(1, round(ds.dt / 0.01))})
     if args.out is None:
         args.out = Path(f"compare-{info['name']}")
     from lyapest.atomic import check_writable
