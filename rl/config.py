@@ -18,12 +18,11 @@ from lyapest.validation import check_int, check_real
 from rl import tasks
 from rl.algorithms import check_algorithm
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD
-from rl.rewards import REWARDS, SOURCES
+from rl.rewards import LYAPUNOV_REWARDS, REWARDS, SOURCES
 
-__all__ = ["TrainConfig", "LYAPUNOV_REWARDS"]
+__all__ = ["TrainConfig"]
 
 #: The rewards that have a source (model, dataset, online).
-LYAPUNOV_REWARDS = ("suple", "maxle")
 
 
 @dataclass(frozen=True)

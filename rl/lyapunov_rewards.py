@@ -34,7 +34,7 @@ from rl.landscape_cache import (
     grid_box,
     sample_estimator_params,
 )
-from rl.rewards import Reward
+from rl.rewards import LYAPUNOV_REWARDS, Reward
 
 __all__ = ["LandscapeReward", "OnlineLandscapeReward", "InterpolationCheck"]
 
@@ -429,7 +429,7 @@ class OnlineLandscapeReward(Reward):
 
 
 def _check_kind(kind: str) -> str:
-    if kind not in ("suple", "maxle"):
+    if kind not in LYAPUNOV_REWARDS:
         raise ValueError(f"kind={kind!r} must be 'suple' or 'maxle'")
     return kind
 

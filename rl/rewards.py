@@ -72,6 +72,8 @@ from lyapest.validation import as_actions, as_states, check_real
 
 __all__ = [
     "REWARDS",
+    "TASK_REWARDS",
+    "LYAPUNOV_REWARDS",
     "SOURCES",
     "Reward",
     "QuadraticReward",
@@ -81,7 +83,11 @@ __all__ = [
 ]
 
 #: Names accepted by :func:`make_reward`.
-REWARDS: tuple[str, ...] = ("quadratic", "sparse", "suple", "maxle")
+#: Rewards an environment computes in closed form from the state.
+TASK_REWARDS: tuple[str, ...] = ("quadratic", "sparse")
+#: Rewards read from a landscape of truncated spectra.
+LYAPUNOV_REWARDS: tuple[str, ...] = ("suple", "maxle")
+REWARDS: tuple[str, ...] = TASK_REWARDS + LYAPUNOV_REWARDS
 
 #: Sources of the Lyapunov rewards.
 SOURCES: tuple[str, ...] = ("model", "dataset", "online")
@@ -243,7 +249,7 @@ def make_reward(name: str, system: System, *, source: str | None = None, **optio
     key = str(name).strip().lower()
     if key not in REWARDS:
         raise ValueError(f"unknown reward {name!r}; valid rewards: {', '.join(REWARDS)}")
-    if key in ("quadratic", "sparse"):
+    if key in TASK_REWARDS:
         if source is not None:
             raise ValueError(
                 f"source={source!r} applies only to the Lyapunov rewards (suple, maxle), "

@@ -57,7 +57,7 @@ from typing import Any
 from tqdm.auto import tqdm
 
 from rl import tasks
-from rl.rewards import REWARDS, SOURCES
+from rl.rewards import REWARDS, SOURCES, TASK_REWARDS
 from rl.train import RESULT_FILE, TrainConfig
 
 __all__ = ["SweepConfig", "SweepReport", "run_sweep", "parse_label"]
@@ -106,7 +106,7 @@ def parse_label(label: str, sources: Sequence[str] = ("model",)) -> list[tuple[s
         raise ValueError(
             f"{label!r}: unknown reward {reward!r}; valid rewards: {', '.join(REWARDS)}"
         )
-    if reward in ("quadratic", "sparse"):
+    if reward in TASK_REWARDS:
         if source:
             raise ValueError(f"{label!r}: {reward} takes no source")
         return [(reward, None)]

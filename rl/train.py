@@ -72,10 +72,10 @@ from lyapest.atomic import atomic_path
 from lyapest.dataset import TrajectoryDataset
 from lyapest.datasets import resolve_dataset
 from rl.algorithms import make_agent, one_thread, versions
-from rl.config import LYAPUNOV_REWARDS, TrainConfig
+from rl.config import TrainConfig
 from rl.evaluate import evaluate_policy
 from rl.online import OnlineRefit
-from rl.rewards import make_reward
+from rl.rewards import LYAPUNOV_REWARDS, make_reward
 from rl.vec_env import BatchedVecEnv, VecLyapunovReward
 
 __all__ = ["TrainConfig", "TrainResult", "train", "checkpoint_paths", "RESULT_FILE"]

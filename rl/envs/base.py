@@ -28,13 +28,9 @@ from gymnasium import spaces
 from lyapest.systems.base import System
 from lyapest.validation import as_states
 from rl import tasks
-from rl.rewards import Reward, make_reward
+from rl.rewards import TASK_REWARDS, Reward, make_reward
 
 __all__ = ["LyapestEnv", "Canvas", "step_together", "decode_observations"]
-
-# The rewards an environment computes itself: closed-form task rewards. The
-# Lyapunov rewards need a landscape and come through rl.wrappers.LyapunovReward.
-_TASK_REWARDS = ("quadratic", "sparse")
 
 
 class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -77,9 +73,9 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
                 f"render_mode={render_mode!r} is not supported; valid: "
                 f"{', '.join(self.metadata['render_modes'])}"
             )
-        if reward not in _TASK_REWARDS:
+        if reward not in TASK_REWARDS:
             raise ValueError(
-                f"reward={reward!r}: an environment computes {' or '.join(_TASK_REWARDS)}; "
+                f"reward={reward!r}: an environment computes {' or '.join(TASK_REWARDS)}; "
                 "for suple or maxle wrap it: rl.wrappers.LyapunovReward(env, 'suple')"
             )
         self.system: System = self.task.make_system()
