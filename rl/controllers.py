@@ -31,6 +31,7 @@ References
 
 from __future__ import annotations
 
+import importlib
 from abc import ABC, abstractmethod
 
 import numpy as np
@@ -289,15 +290,8 @@ class AcrobotSwingUp(ReferenceController):
         return (tau + self.energy_gain * deficit * w2)[:, None]
 
 
-_CONTROLLERS: dict[str, type[ReferenceController]] = {
-    "pendulum": PendulumSwingUp,
-    "cartpole": CartPoleSwingUp,
-    "double_pendulum": AcrobotSwingUp,
-}
-
-
 def reference_controller(env, **options) -> ReferenceController:
-    """The reference controller of an environment's robot, built from the environment.
+    """The reference controller of an environment's robot, named by its task.
 
     Parameters
     ----------
@@ -308,11 +302,22 @@ def reference_controller(env, **options) -> ReferenceController:
     Returns
     -------
     ReferenceController
+
+    Raises
+    ------
+    ValueError
+        If the robot's task (:mod:`rl.tasks`) names no reference controller.
     """
+    from rl import tasks
+
     base = getattr(env, "unwrapped", env)
     name = base.system.name
-    if name not in _CONTROLLERS:
+    task = tasks.TASKS.get(name)
+    if task is None or task.reference_controller is None:
+        known = [t.system for t in tasks.TASKS.values() if t.reference_controller]
         raise ValueError(
-            f"no reference controller for system {name!r}; available: {', '.join(_CONTROLLERS)}"
+            f"no reference controller for system {name!r}; available: {', '.join(known)}"
         )
-    return _CONTROLLERS[name](base.system, base.max_action, **options)
+    module, _, cls = task.reference_controller.partition(":")
+    controller = getattr(importlib.import_module(module), cls)
+    return controller(base.system, base.max_action, **options)

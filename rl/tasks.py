@@ -70,6 +70,10 @@ class Task:
     online_grid : int, default=DEFAULT_ONLINE_GRID
         Points per varied coordinate of the online landscapes, rebuilt at
         every refit (:class:`rl.lyapunov_rewards.OnlineLandscapeReward`).
+    reference_controller : str, optional
+        ``"module:Class"`` of the task's scripted reference controller
+        (:mod:`rl.controllers`), resolved by
+        :func:`rl.controllers.reference_controller`.
     reference_test_error : float, optional
         Test error in rad of a scripted controller that solves the task from
         rest on all test trajectories, drawn by ``suple table`` as what a good
@@ -90,6 +94,7 @@ class Task:
     entry_point: str | Callable[..., Any]
     reward_grid: int = DEFAULT_REWARD_GRID
     online_grid: int = DEFAULT_ONLINE_GRID
+    reference_controller: str | None = None
     reference_test_error: float | None = None
     substeps: int = SUBSTEPS
     episode_steps: int = EPISODE_STEPS
@@ -214,6 +219,7 @@ register(
         "rl.envs.pendulum:PendulumEnv",
         reward_grid=201,
         online_grid=101,
+        reference_controller="rl.controllers:PendulumSwingUp",
         reference_test_error=1.07,
     )
 )
@@ -224,6 +230,7 @@ register(
         "rl.envs.cartpole:CartPoleEnv",
         reward_grid=201,
         online_grid=101,
+        reference_controller="rl.controllers:CartPoleSwingUp",
         reference_test_error=0.67,
     )
 )
@@ -234,5 +241,6 @@ register(
         "rl.envs.double_pendulum:DoublePendulumEnv",
         reward_grid=31,
         online_grid=15,
+        reference_controller="rl.controllers:AcrobotSwingUp",  # solves 0/5 (see above)
     )
 )
