@@ -39,7 +39,7 @@ from sklearn.utils.validation import check_is_fitted
 from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
 from lyapest.lstsq import centred_lstsq, polynomial_features
-from lyapest.neighbours import GhostTree
+from lyapest.neighbours import GhostTree, to_box
 from lyapest.validation import (
     as_actions,
     as_states,
@@ -352,7 +352,7 @@ class LocalLinearMaps(BaseEstimator):
                 )
         box = np.zeros(d)
         box[:n] = periods / scale[:n]
-        z = self._to_tree_coords(features, scale, box)
+        z = to_box(features, scale, box)
 
         self.state_dim_, self.action_dim_ = n, m
         self.n_features_ = d
@@ -375,15 +375,6 @@ class LocalLinearMaps(BaseEstimator):
         self._row_of_sample[trans.index] = np.arange(trans.index.size)
         self._fit_dataset = dataset
         return self
-
-    @staticmethod
-    def _to_tree_coords(features, scale, box):
-        z = features / scale
-        periodic = box > 0
-        # cKDTree's periodic box wants coordinates in [0, L).
-        z[:, periodic] = np.mod(z[:, periodic], box[periodic])
-        z[:, periodic] = np.where(z[:, periodic] >= box[periodic], 0.0, z[:, periodic])
-        return z
 
     def _wrap_diff(self, diff):
         p = self.periods_
@@ -507,7 +498,7 @@ class LocalLinearMaps(BaseEstimator):
 
     def _fit_chunk(self, x, u, episode, time) -> LocalFit:
         n, d = self.state_dim_, self.n_features_
-        zq = self._to_tree_coords(np.hstack([x, u]), self.scale_, self.boxsize_)
+        zq = to_box(np.hstack([x, u]), self.scale_, self.boxsize_)
         dist, idx = self._neighbours(zq, episode, time)
         radius = dist[:, -1]
         h = np.maximum(radius, np.finfo(float).tiny)

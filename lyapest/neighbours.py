@@ -11,7 +11,7 @@ from itertools import product
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["GhostTree"]
+__all__ = ["GhostTree", "to_box"]
 
 
 class GhostTree:
@@ -65,3 +65,28 @@ class GhostTree:
             far_dist, far_idx = self.periodic_tree.query(zq[far], k=k)
             dist[far], idx[far] = far_dist.reshape(-1, k), far_idx.reshape(-1, k)
         return dist, idx
+
+
+def to_box(features: np.ndarray, scale: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Scaled coordinates for :class:`scipy.spatial.cKDTree`'s periodic box.
+
+    Parameters
+    ----------
+    features : ndarray of shape (batch, d)
+    scale : ndarray of shape (d,)
+        Divides each coordinate.
+    box : ndarray of shape (d,)
+        Scaled period of each coordinate, 0 where it is not periodic.
+
+    Returns
+    -------
+    ndarray of shape (batch, d)
+        ``features / scale`` with periodic coordinates in ``[0, box)``, as
+        cKDTree's ``boxsize`` wants them.
+    """
+    z = features / scale
+    periodic = box > 0
+    z[:, periodic] = np.mod(z[:, periodic], box[periodic])
+    # np.mod can round up to the box itself for tiny negative inputs.
+    z[:, periodic] = np.where(z[:, periodic] >= box[periodic], 0.0, z[:, periodic])
+    return z

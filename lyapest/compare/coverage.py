@@ -17,6 +17,7 @@ from scipy.spatial import cKDTree
 from lyapest import systems as _systems
 from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
+from lyapest.neighbours import to_box
 from lyapest.systems.base import System
 
 __all__ = [
@@ -181,13 +182,7 @@ class Coverage:
         self.radius = float(np.quantile(dist[:, 0], quantile))
 
     def _scaled(self, states: np.ndarray) -> np.ndarray:
-        z = np.asarray(states, dtype=float) / self.scale
-        if self._periodic.any():
-            z[:, self._periodic] = np.mod(z[:, self._periodic], self._box[self._periodic])
-            z[:, self._periodic] = np.where(
-                z[:, self._periodic] >= self._box[self._periodic], 0.0, z[:, self._periodic]
-            )
-        return z
+        return to_box(np.array(states, dtype=float), self.scale, self._box)
 
     def ratio(self, states) -> np.ndarray:
         """``k``-NN distance over :attr:`radius` (covered where ``<= 1``), shape (batch,)."""
