@@ -38,6 +38,7 @@ from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
 from lyapest.local_maps import LocalFit, LocalLinearMaps
 from lyapest.minari import from_minari
 from lyapest.model import GlobalSpectrum, global_spectrum, model_spectrum
+from lyapest.record_env import record_env
 from lyapest.recording import record
 from lyapest.sample import AlongSpectra, SampleGlobalSpectrum, SampleLyapunov
 from lyapest.smoothing import estimate_smoothing, smooth
@@ -60,6 +61,7 @@ __all__ = [
     "TrajectoryDataset",
     "Transitions",
     "record",
+    "record_env",
     "load_builtin",
     "from_minari",
     "LocalLinearMaps",

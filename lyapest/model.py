@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
@@ -125,7 +126,23 @@ def model_spectrum(
         out[sl] = to_rate(acc.total, horizon, system.dt, base)
         update(min(chunk_size, x.shape[0] - start))
     close()
+    _warn_minus_inf(out, system)
     return out[0] if single else out
+
+
+def _warn_minus_inf(spectra: np.ndarray, system: System) -> None:
+    """One warning when exponents are -inf, naming how many states and why."""
+    bad = np.isneginf(spectra).any(axis=1)
+    if bad.any():
+        warnings.warn(
+            f"{int(bad.sum())} of {bad.size} states have an exponent of -inf: a step "
+            f"Jacobian of {system.name!r} along their horizon is singular (a coordinate "
+            "the step forgets, such as a velocity held at a clip limit, gives a zero "
+            "row); their spectra are finite only without that clip or with a shorter "
+            "horizon that avoids it",
+            RuntimeWarning,
+            stacklevel=3,
+        )
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ from lyapest.systems.base import FlowSystem, MapSystem, System, SystemFacts, ins
 from lyapest.systems.cartpole import CartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
 from lyapest.systems.double_pendulum import DoublePendulum
+from lyapest.systems.from_step import StepSystem, from_step
 from lyapest.systems.linear import LinearFlow, LinearMap
 from lyapest.systems.pendulum import Pendulum
 
@@ -30,6 +31,8 @@ __all__ = [
     "Logistic",
     "LinearMap",
     "LinearFlow",
+    "StepSystem",
+    "from_step",
     "get",
     "available",
     "register",

@@ -280,6 +280,34 @@ class System:
             return self.vector_field(x, u), None, None
         return self.vector_field(x, u), self.jacobian(x, u), self.action_jacobian(x, u)
 
+    def equations(self, action_tangent: bool = False):
+        """``field(x, u, with_jacobians)`` for one step, computing ``dF/du`` only when asked.
+
+        A system that writes :meth:`dynamics` computes all three at once (its
+        shared intermediates make ``dF/du`` nearly free); one that writes
+        :meth:`vector_field` and :meth:`jacobian` gets :meth:`action_jacobian`
+        called only when ``action_tangent`` is true, so state spectra
+        (:func:`lyapest.model_spectrum`) need no action Jacobian.
+
+        Parameters
+        ----------
+        action_tangent : bool, default=False
+            Whether the caller needs ``dF/du``.
+
+        Returns
+        -------
+        callable
+            ``field(x, u, with_jacobians) -> (F, dF/dx, dF/du)``; ``dF/du`` is
+            ``None`` unless asked for (or free).
+        """
+        if action_tangent or type(self).dynamics is not System.dynamics:
+            return self.dynamics
+        return self._state_dynamics
+
+    def _state_dynamics(self, x, u, with_jacobians=False):
+        f = self.vector_field(x, u)
+        return f, (self.jacobian(x, u) if with_jacobians else None), None
+
     # -- the control-step map -----------------------------------------------
     def step(self, states, action=None) -> np.ndarray:
         """Advance states by one control step ``dt``.
@@ -409,7 +437,7 @@ class FlowSystem(System):
         a_total = b_total = None
         for _ in range(self.substeps):
             x, a, b = rk4_step(
-                self.dynamics,
+                self.equations(action_tangent),
                 x,
                 u,
                 h,
@@ -430,8 +458,7 @@ class MapSystem(System):
     is_flow: ClassVar[bool] = False
 
     def _step(self, x, u, tangent, action_tangent):
-        f, a, b = self.dynamics(x, u, tangent or action_tangent)
-        return f, a, b
+        return self.equations(action_tangent)(x, u, tangent or action_tangent)
 
 
 def instantiate(cls: type[System], params: Mapping, label: str) -> System:
