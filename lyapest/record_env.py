@@ -205,7 +205,9 @@ def record_env(
             obs, _, terminated, truncated, info = env.step(a)
             t = len(actions)
             actions.append(vector(to_action(a), "action", f"{t} of episode {episode}"))
-            states.append(vector(read_state(env, obs, info), "state", f"{t + 1} of episode {episode}"))
+            states.append(
+                vector(read_state(env, obs, info), "state", f"{t + 1} of episode {episode}")
+            )
             if by_steps:
                 done += 1
                 update(1)

@@ -18,6 +18,7 @@ from lyapest.compare import Coverage
 
 
 def main(n: int = 99_000, horizon: int = 5) -> float:
+    """Record, fit, compare; return the Spearman correlation of SuPLE."""
     env = gym.make("Acrobot-v1")
     acrobot = env.unwrapped
 

@@ -17,6 +17,7 @@ from lyapest.compare import Coverage
 
 
 def main(n: int = 50_000, horizon: int = 8) -> float:
+    """Record, fit, compare; return the Spearman correlation of SuPLE."""
     env = gym.make("Pendulum-v1")
     pendulum = env.unwrapped
 

@@ -97,7 +97,9 @@ class StepSystem(MapSystem):
             out = np.array(fn(x, u), dtype=float)
         else:
             # Copy each result: simulators often hand back their own state array.
-            out = np.array([np.array(fn(xi, ui), dtype=float) for xi, ui in zip(x, u)])
+            out = np.array(
+                [np.array(fn(xi, ui), dtype=float) for xi, ui in zip(x, u, strict=True)]
+            )
         want = (x.shape[0], *shape)
         if out.shape != want:
             out_shape = out.shape[1:] if out.ndim else out.shape
@@ -138,9 +140,7 @@ class StepSystem(MapSystem):
         if self.n_actions == 0:
             return np.zeros((x.shape[0], self.n_states, 0))
         if self.action_jacobian_function is not None:
-            return self._call(
-                self.action_jacobian_function, x, u, (self.n_states, self.n_actions)
-            )
+            return self._call(self.action_jacobian_function, x, u, (self.n_states, self.n_actions))
         return self._central_differences(x, u, "u")
 
 
@@ -159,7 +159,9 @@ def _periods(periods, n: int) -> tuple[float | None, ...]:
     periods = tuple(periods)
     if len(periods) != n:
         raise ValueError(f"periods={periods!r} must have one entry per state coordinate (n={n})")
-    return tuple(None if p is None else positive_float(p, f"periods[{i}]") for i, p in enumerate(periods))
+    return tuple(
+        None if p is None else positive_float(p, f"periods[{i}]") for i, p in enumerate(periods)
+    )
 
 
 def from_step(
