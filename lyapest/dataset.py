@@ -53,13 +53,21 @@ class Transitions(NamedTuple):
     index: np.ndarray
 
 
-def _check_finite(arr: np.ndarray, name: str) -> None:
+#: How to fill the action of an episode's last sample, which has no successor.
+_LAST_ACTION_HINT = (
+    "; if they mark the last sample of each episode (which has no successor, so its "
+    "action is never used), repeat the episode's previous action there instead, as "
+    "lyapest.record_env and lyapest.from_minari do"
+)
+
+
+def _check_finite(arr: np.ndarray, name: str, hint: str = "") -> None:
     bad = ~np.isfinite(arr)
     if bad.any():
         rows = np.flatnonzero(bad.reshape(arr.shape[0], -1).any(axis=1))
         raise ValueError(
             f"{name} contain NaN or infinite values (rows {rows[:5].tolist()}"
-            f"{' ...' if rows.size > 5 else ''}); remove or interpolate them first"
+            f"{' ...' if rows.size > 5 else ''}); remove or interpolate them first{hint}"
         )
 
 
@@ -182,7 +190,7 @@ class TrajectoryDataset:
                     f"actions must have shape (N, m) with N={n_samples} like states, "
                     f"got {actions.shape}"
                 )
-            _check_finite(actions, "actions")
+            _check_finite(actions, "actions", _LAST_ACTION_HINT)
 
         self.dt = positive_float(dt, "dt")
         self.states = states

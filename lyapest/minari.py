@@ -8,7 +8,7 @@ into the toolkit's dataset; ``minari`` is an optional dependency
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +44,7 @@ def from_minari(
     *,
     dt: float | None = None,
     info_key: str | None = None,
+    state: Callable | None = None,
     periods: Sequence[float | None] | None = None,
     state_names: Sequence[str] | None = None,
     action_names: Sequence[str] | None = None,
@@ -71,6 +72,15 @@ def from_minari(
         ``DataCollector(record_infos=True)``) instead of the observations:
         the lyapest environments put the raw state, with its angles, in
         ``info["state"]``, where the observation has ``(cos, sin)`` pairs.
+    state : callable, optional
+        ``state(observations, infos) -> states``, called once per episode with
+        its ``N + 1`` observations (an array, or a dict of arrays for a dict
+        space) and its infos (a dict of arrays, ``{}`` when not recorded),
+        returning the ``(N + 1, n)`` states: for gymnasium's Pendulum-v1,
+        whose observation is ``(cos θ, sin θ, θ̇)``, ``lambda obs, infos:
+        np.c_[np.arctan2(obs[:, 1], obs[:, 0]), obs[:, 2]]`` with ``periods=(2 *
+        np.pi, None)``. Observations that embed an angle as a ``(cos, sin)``
+        pair are not states for a spectrum. Not with ``info_key``.
     periods, state_names, action_names : optional
         As for :class:`TrajectoryDataset`; Minari does not record them.
 
@@ -86,6 +96,12 @@ def from_minari(
         If the dataset cannot be found or read, its observations are not
         flat arrays, or no ``dt`` is known.
     """
+    if state is not None and info_key is not None:
+        raise ValueError(
+            "give state= or info_key=, not both: state(observations, infos) sees both"
+        )
+    if state is not None and not callable(state):
+        raise ValueError(f"state={state!r} must be a function (observations, infos) -> states")
     minari = _import_minari()
     ds = _open_minari(minari, dataset_or_path)
     if dt is None:
@@ -93,7 +109,15 @@ def from_minari(
     dt = positive_float(dt, "dt")
     states_list, actions_list = [], []
     for episode in ds.iterate_episodes():
-        if info_key is None:
+        if state is not None:
+            states = _flat(state(episode.observations, episode.infos or {}), "state(...)'s states")
+            if states.shape[0] != len(episode.actions) + 1:
+                raise ValueError(
+                    f"state(observations, infos) returned {states.shape[0]} states for episode "
+                    f"{episode.id}, which has {len(episode.actions) + 1} observations; return "
+                    "one state per observation"
+                )
+        elif info_key is None:
             states = _flat(episode.observations, "observations")
         else:
             if info_key not in episode.infos:

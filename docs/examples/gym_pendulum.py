@@ -35,7 +35,7 @@ def main(n: int = 50_000, horizon: int = 8) -> float:
     sample = lyapest.suple(est.spectrum(test))
     model = lyapest.suple(lyapest.model_spectrum(system, test, horizon))
     rho = spearmanr(sample, model).statistic
-    print(f"Pendulum-v1: {n} transitions, {len(test)} covered held-out states, Spearman {rho:.3f}")
+    print(f"Pendulum-v1: {n} transitions, {len(test)} covered held-out states, Spearman {rho:.4f}")
     return rho
 
 
