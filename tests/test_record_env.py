@@ -144,7 +144,9 @@ def test_bad_arguments_name_the_fix():
         record_env(env, 0)
     with pytest.raises(ValueError, match="state at reset of episode 0 .* is not numeric"):
         record_env(env, 5, state=lambda env, obs, info: "theta")
-    with pytest.raises(ValueError, match=r"state 1 of episode 0 has 3 entries where the first had 2"):
+    with pytest.raises(
+        ValueError, match=r"state 1 of episode 0 has 3 entries where the first had 2"
+    ):
         calls = iter(range(100))
         record_env(env, 5, state=lambda e, o, i: e.unwrapped.state if next(calls) == 0 else o)
 

@@ -129,9 +129,20 @@ class SystemFacts:
         if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or grid < 2:
             raise ValueError(f"report_grid={grid!r} must be a whole number >= 2")
 
+    def __reduce__(self):
+        # Read-only mappings do not pickle: rebuild from plain dicts (a system holding
+        # its facts as a field, like systems.from_step's, must pickle for process pools).
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(units=dict(self.units), ranges=dict(self.ranges))
+        return (_facts_from_dict, (values,))
+
     def unit(self, coordinate: str) -> str:
         """Unit of a state coordinate (``""``: dimensionless or not listed)."""
         return self.units.get(coordinate, "")
+
+
+def _facts_from_dict(values: dict) -> SystemFacts:
+    return SystemFacts(**values)
 
 
 @dataclass(frozen=True, eq=False)

@@ -102,11 +102,16 @@ class StepSystem(MapSystem):
             )
         want = (x.shape[0], *shape)
         if out.shape != want:
-            out_shape = out.shape[1:] if out.ndim else out.shape
+            name = getattr(fn, "__name__", "the function")
+            if self.vectorized:
+                raise ValueError(
+                    f"{name} of system {self.label!r} returned shape {out.shape} for a batch of "
+                    f"{x.shape[0]}, expected {want}; if it takes one state at a time, leave "
+                    "vectorized=False"
+                )
             raise ValueError(
-                f"{getattr(fn, '__name__', 'the function')} of system {self.label!r} returned "
-                f"shape {out_shape} per state, expected {shape}"
-                + ("" if self.vectorized else "; if it takes batches, pass vectorized=True")
+                f"{name} of system {self.label!r} returned shape {out.shape[1:]} per state, "
+                f"expected {shape}"
             )
         return out
 
