@@ -38,7 +38,10 @@ def degrees_jacobian(x, u):
 
 
 def main(n_states: int = 2000, horizons=(5, 10, 25)) -> dict:
-    """Print and return the largest SuPLE change (nat/s) per (convention, horizon in steps)."""
+    """Print and return the largest changes (nat/s) of SuPLE and of the exponents' sum.
+
+    Keys ``(convention, horizon in steps)``, values ``(suple_change, sum_change)``.
+    """
     rng = np.random.default_rng(0)
     states = rng.uniform([-np.pi, -6, -np.pi, -10], [np.pi, 6, np.pi, 10], (n_states, 4))
     conventions = {
@@ -55,7 +58,7 @@ def main(n_states: int = 2000, horizons=(5, 10, 25)) -> dict:
             new = lyapest.model_spectrum(system, moved, horizon)
             change = np.abs(lyapest.suple(new) - lyapest.suple(ref))
             volume = np.abs(new.sum(1) - ref.sum(1)).max()
-            out[label, horizon] = float(change.max())
+            out[label, horizon] = (float(change.max()), float(volume))
             print(
                 f"{label:17s} T = {horizon * DP.dt:3.1f} s: SuPLE changes by up to "
                 f"{change.max():.2f} nat/s (median {np.median(change):.3f}), "

@@ -17,7 +17,7 @@ import lyapest
 from lyapest.compare import Coverage
 
 
-def main(n: int = 99_000, horizon: int = 5) -> float:
+def main(n: int = 99_000, horizon: int = 5, n_test: int = 4000) -> float:
     """Record, fit, compare; return the Spearman correlation of SuPLE."""
     env = gym.make("Acrobot-v1")
     acrobot = env.unwrapped
@@ -35,7 +35,7 @@ def main(n: int = 99_000, horizon: int = 5) -> float:
         periods=periods,
     )
     train = lyapest.record_env(env, n, seed=0, **options)
-    test = lyapest.record_env(env, 4000, seed=1, **options).states
+    test = lyapest.record_env(env, n_test, seed=1, **options).states
     test = test[Coverage(train, n_neighbors=20).covered(test)]
     est = lyapest.SampleLyapunov(horizon=horizon, random_state=0).fit(train)
     sample = lyapest.suple(est.spectrum(test))

@@ -16,7 +16,7 @@ import lyapest
 from lyapest.compare import Coverage
 
 
-def main(n: int = 50_000, horizon: int = 8) -> float:
+def main(n: int = 50_000, horizon: int = 8, n_test: int = 4000) -> float:
     """Record, fit, compare; return the Spearman correlation of SuPLE."""
     env = gym.make("Pendulum-v1")
     pendulum = env.unwrapped
@@ -29,7 +29,7 @@ def main(n: int = 50_000, horizon: int = 8) -> float:
     system = lyapest.systems.from_step(step, 2, 1, pendulum.dt, periods=(2 * np.pi, None))
     options = dict(state=lambda env, obs, info: env.unwrapped.state, periods=system.periods)
     train = lyapest.record_env(env, n, seed=0, **options)
-    test = lyapest.record_env(env, 4000, seed=1, **options).states
+    test = lyapest.record_env(env, n_test, seed=1, **options).states
     test = test[Coverage(train, n_neighbors=20).covered(test)]
     est = lyapest.SampleLyapunov(horizon=horizon, random_state=0).fit(train)
     sample = lyapest.suple(est.spectrum(test))

@@ -1,0 +1,51 @@
+"""The documented examples (docs/examples/) run end to end at small N.
+
+The thresholds are the measured Spearman correlations at these N and seeds
+with a margin (Pendulum-v1: 0.9948 at 2000 transitions; Acrobot-v1: 0.9895 at
+8000); the documented full-N runs reach 1.0000 (50k) and 0.9990 (99k).
+"""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "docs" / "examples"
+
+
+def _load(name: str):
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+# Pendulum-v1 clips its velocity at 8 rad/s: a few held-out horizons reach the clip,
+# where the exact map's λ2 is -inf (SuPLE, a sum of positive parts, stays finite).
+@pytest.mark.filterwarnings("ignore:.*states have an exponent of -inf:RuntimeWarning")
+def test_gym_pendulum_example(capsys):
+    pytest.importorskip("gymnasium")
+    rho = _load("gym_pendulum").main(2000, n_test=1000)
+    assert rho >= 0.98
+    assert "Spearman" in capsys.readouterr().out
+
+
+# Acrobot-v1's three torques make every local fit's action column degenerate (issue 18,
+# item 4: discrete actions); the state Jacobians, which the spectra use, are not.
+@pytest.mark.filterwarnings("ignore:.*neighbourhoods are degenerate:RuntimeWarning")
+def test_gym_acrobot_example(capsys):
+    pytest.importorskip("gymnasium")
+    rho = _load("gym_acrobot").main(8000, n_test=1000)
+    assert rho >= 0.97
+    assert "Spearman" in capsys.readouterr().out
+
+
+def test_coordinate_conventions_example():
+    changes = _load("coordinate_conventions").main(n_states=300, horizons=(5, 25))
+    # The same map in another order or unit: truncated SuPLE differs, less so over longer
+    # horizons (the limit T -> infinity does not depend on coordinates).
+    # The sum of all exponents (volume growth, log |det| / T) does not change at all.
+    for label in ("gymnasium order", "angles in degrees"):
+        (short, short_sum), (long, long_sum) = changes[label, 5], changes[label, 25]
+        assert short > 0.5 and long < 0.6 * short
+        assert max(short_sum, long_sum) < 1e-10
