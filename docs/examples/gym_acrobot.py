@@ -29,11 +29,8 @@ def main(n: int = 99_000, horizon: int = 5, n_test: int = 4000) -> float:
 
     periods = (2 * np.pi, 2 * np.pi, None, None)
     system = lyapest.systems.from_step(step, 4, 1, acrobot.dt, periods=periods)
-    options = dict(
-        state=lambda env, obs, info: env.unwrapped.state,
-        action=lambda a: [acrobot.AVAIL_TORQUE[a]],
-        periods=periods,
-    )
+    options = dict(state=lambda env, obs, info: env.unwrapped.state, periods=periods)
+    options["action"] = lambda a: [acrobot.AVAIL_TORQUE[a]]  # record the index's torque
     train = lyapest.record_env(env, n, seed=0, **options)
     test = lyapest.record_env(env, n_test, seed=1, **options).states
     test = test[Coverage(train, n_neighbors=20).covered(test)]
