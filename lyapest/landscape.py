@@ -40,7 +40,6 @@ Examples
 from __future__ import annotations
 
 import concurrent.futures
-import dataclasses
 import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -118,9 +117,7 @@ class _Job:
         base = self.estimator.base
         return Landscape(
             system=self.system.name,
-            parameters=jsonable(
-                {f.name: getattr(self.system, f.name) for f in dataclasses.fields(self.system)}
-            ),
+            parameters=jsonable(self.system.parameters),
             state_names=tuple(self.system.state_names),
             dims=self.dims,
             axes=self.axes,

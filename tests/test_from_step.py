@@ -128,7 +128,7 @@ def test_clipped_states_warn_about_minus_infinity_once():
     assert np.isneginf(lam[[0, 2], 1]).all() and np.isfinite(lam[[1, 3]]).all()
 
 
-def test_landscapes_take_a_step_system():
+def test_landscapes_take_a_step_system(tmp_path):
     system = from_step(
         _pendulum_v1, 2, 1, 0.05, periods=(2 * np.pi, None), vectorized=True,
         state_names=("theta", "theta_dot"), upright=[0.0, 0.0],
@@ -139,6 +139,11 @@ def test_landscapes_take_a_step_system():
     np.testing.assert_allclose(land.spectra.reshape(-1, 2), direct, atol=1e-12)
     # Base state upright (0 here, gymnasium's convention): the periodic axis is centred on it.
     assert land.axes[0][0] == pytest.approx(-np.pi) and land.system == "step"
+    # The file records plain values: the step function by its import path.
+    land.save(tmp_path / "land.npz")
+    loaded = lyapest.Landscape.load(tmp_path / "land.npz")
+    np.testing.assert_array_equal(loaded.suple, land.suple)
+    assert loaded.parameters["step"].endswith("test_from_step:_pendulum_v1")
 
 
 def test_acrobot_v1_is_the_double_pendulum_reordered_without_its_clip():

@@ -206,6 +206,16 @@ class System:
         return np.array([p is not None for p in self.periods])
 
     @property
+    def parameters(self) -> dict:
+        """The dataclass fields by name, as landscapes record them.
+
+        ``systems.get(system.name, **system.parameters)`` rebuilds a registered
+        system; a system with fields that are not plain values (functions)
+        overrides this with the plain ones.
+        """
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @property
     def title(self) -> str:
         """Display name: ``facts.title``, else ``name``."""
         return self.facts.title or self.name

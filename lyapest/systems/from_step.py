@@ -90,6 +90,27 @@ class StepSystem(MapSystem):
         """The ``upright`` state given to :func:`from_step`, or ``None``."""
         return None if self.upright_state is None else np.array(self.upright_state)
 
+    @property
+    def parameters(self) -> dict:
+        """Plain values only (a function is named ``module:qualname``), for landscape files."""
+
+        def named(fn):
+            if fn is None:
+                return None
+            return f"{getattr(fn, '__module__', '?')}:{getattr(fn, '__qualname__', repr(fn))}"
+
+        return {
+            "dt": self.dt,
+            "step": named(self.step_function),
+            "jacobian": named(self.jacobian_function),
+            "action_jacobian": named(self.action_jacobian_function),
+            "state_dim": self.n_states,
+            "action_dim": self.n_actions,
+            "periods": self.period_values,
+            "vectorized": self.vectorized,
+            "rel_step": self.rel_step,
+        }
+
     # -- equations ------------------------------------------------------------
     def _call(self, fn: Callable, x: np.ndarray, u: np.ndarray, shape: tuple) -> np.ndarray:
         """``fn`` over a batch: once if vectorised, else row by row; checked shape."""
