@@ -105,10 +105,32 @@ class _NoActionJacobian(MapSystem):
         return np.broadcast_to(np.diag([2.0, 0.5]), (x.shape[0], 2, 2)).copy()
 
 
-def test_a_map_with_actions_needs_no_action_jacobian_for_spectra():
-    system = _NoActionJacobian()
+@dataclass(frozen=True, eq=False)
+class _FlowNoActionJacobian(systems.FlowSystem):
+    """The flow x' = (ln 2 x0 + u, -ln 2 x1), with an action and no action_jacobian."""
+
+    name: ClassVar[str] = "user-flow"
+    state_names: ClassVar[tuple[str, ...]] = ("x0", "x1")
+    action_names: ClassVar[tuple[str, ...]] = ("u",)
+
+    def vector_field(self, x, u):
+        return np.c_[np.log(2.0) * x[:, 0] + u[:, 0], -np.log(2.0) * x[:, 1]]
+
+    def jacobian(self, x, u):
+        return np.broadcast_to(np.diag([np.log(2.0), -np.log(2.0)]), (x.shape[0], 2, 2)).copy()
+
+
+@pytest.mark.parametrize(
+    "system, exponents, atol",
+    [
+        (_NoActionJacobian(), [np.log(2.0), np.log(0.5)], 1e-12),
+        # RK4 of a linear flow: exact up to its local error, (h ln 2)^5 / 120 per step.
+        (_FlowNoActionJacobian(dt=0.1, substeps=20), [np.log(2.0), -np.log(2.0)], 1e-10),
+    ],
+)
+def test_a_system_with_actions_needs_no_action_jacobian_for_spectra(system, exponents, atol):
     lam = model_spectrum(system, np.zeros((3, 2)), horizon=10, action=[0.3])
-    np.testing.assert_allclose(lam, np.tile([np.log(2.0), np.log(0.5)], (3, 1)), atol=1e-12)
+    np.testing.assert_allclose(lam, np.tile(exponents, (3, 1)), atol=atol)
     with pytest.raises(NotImplementedError, match="action_jacobian"):
         system.step_with_tangent(np.zeros((1, 2)), action_tangent=True)
 
