@@ -2,7 +2,7 @@
 
 The thresholds are the measured Spearman correlations at these N and seeds
 with a margin (Pendulum-v1: 0.9948 at 2000 transitions; Acrobot-v1: 0.9895 at
-8000); the documented full-N runs reach 1.0000 (50k) and 0.9990 (99k).
+8000); the documented full-N runs reach 0.9997 (50k) and 0.9990 (99k).
 """
 
 import importlib.util
