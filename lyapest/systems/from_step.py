@@ -116,6 +116,8 @@ class StepSystem(MapSystem):
         """``fn`` over a batch: once if vectorised, else row by row; checked shape."""
         if self.vectorized:
             out = np.array(fn(x, u), dtype=float)
+        elif x.shape[0] == 0:
+            out = np.zeros((0, *shape))
         else:
             # Copy each result: simulators often hand back their own state array.
             out = np.array(
@@ -215,8 +217,9 @@ def from_step(
         ``step(x, u) -> x_next``: one control step of length ``dt``, with
         ``x`` of shape (n,) and ``u`` of shape (m,) (``m = 0``: an empty
         array), returning shape (n,); with ``vectorized=True`` shapes
-        (batch, n), (batch, m) -> (batch, n). It must not keep a reference to
-        ``x``: lyapest reuses its arrays.
+        (batch, n), (batch, m) -> (batch, n). ``x`` is a view of lyapest's
+        array: a simulator that keeps its state array must copy it
+        (``env.unwrapped.state = np.array(x)``); the result is copied.
     state_dim : int
         ``n``.
     action_dim : int, default=0
