@@ -3,8 +3,8 @@
 :func:`from_step` wraps a simulator nobody wrote for lyapest (a gymnasium
 environment's physics, a compiled model, a learned model) as a
 :class:`~lyapest.systems.MapSystem`, so that :func:`lyapest.model_spectrum`,
-:func:`lyapest.compute_landscape` and the comparison reports take it like a
-built-in system. Where no Jacobian is given, it is taken by central
+:func:`lyapest.global_spectrum` and :func:`lyapest.compute_landscape` take it
+like a built-in system. Where no Jacobian is given, it is taken by central
 differences of the step function.
 
 Step size of the central differences: coordinate ``j`` is moved by
