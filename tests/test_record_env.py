@@ -132,6 +132,11 @@ def test_duck_typed_env_terminates_episodes_and_needs_dt():
     # Every episode but the last (cut at 500) ends at its termination, x > 0.99.
     ends = [ds.states[sl][-1, 0] for sl in ds.episodes()]
     assert ds.n_episodes > 2 and all(e > 0.99 for e in ends[:-1])
+    # A policy of the observation: its actions are recorded, whole episodes counted.
+    steered = record_env(env, n_episodes=4, dt=1.0, policy=lambda obs: 0.01 * obs, seed=0)
+    assert steered.n_episodes == 4
+    tr = steered.transitions()
+    np.testing.assert_array_equal(tr.actions, 0.01 * tr.states)
 
 
 def test_bad_arguments_name_the_fix():
