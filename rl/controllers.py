@@ -47,6 +47,7 @@ __all__ = [
     "PendulumSwingUp",
     "CartPoleSwingUp",
     "AcrobotSwingUp",
+    "DoublePendulumSwingUp",
     "reference_controller",
 ]
 
@@ -288,6 +289,63 @@ class AcrobotSwingUp(ReferenceController):
         tau = (m22 - m12 * m12 / m11) * (accel - free)
         deficit = self.energy_target - np.asarray(s.energy(states)).ravel()
         return (tau + self.energy_gain * deficit * w2)[:, None]
+
+
+class DoublePendulumSwingUp(ReferenceController):
+    """Double pendulum driven at both joints: shoulder energy pump, elbow PD, LQR catch.
+
+    Away from upright the shoulder pumps energy bang-bang,
+    ``u1 = u_max sign(θ̇1 (E* - E))``, while the elbow holds the second link
+    in line with the first, ``u2 = clip(-k_p θ2 - k_d θ̇2)``, so that the pair
+    swings up like one pendulum; the LQR (both torques, on the exact
+    control-step map) acts inside a ball around upright.
+
+    Parameters
+    ----------
+    system, max_action
+        See :class:`ReferenceController`; ``system`` has the two actions
+        ``(shoulder_torque, elbow_torque)``.
+    kp, kd : float
+        Elbow gains in N·m/rad and N·m·s/rad.
+    catch_radius : float, default=0.5
+        Radius of the catch ball in ``(θ1, 0.3 θ̇1, θ2, 0.3 θ̇2)`` about upright.
+
+    Raises
+    ------
+    ValueError
+        If the system does not have two actions.
+    """
+
+    def __init__(
+        self,
+        system: System,
+        max_action: float,
+        kp: float = 20.0,
+        kd: float = 4.0,
+        catch_radius: float = 0.5,
+    ):
+        if system.action_dim != 2:
+            raise ValueError(
+                f"DoublePendulumSwingUp needs torques at both joints; {system.name!r} has "
+                f"{system.action_dim} action(s); use AcrobotSwingUp for the elbow-only one"
+            )
+        super().__init__(system, max_action)
+        self.kp, self.kd = float(kp), float(kd)
+        self.catch_radius = float(catch_radius)
+        self._gain = lqr_gain(system, self.upright, [10.0, 1.0, 10.0, 1.0])
+
+    @property
+    def gain(self) -> np.ndarray:  # noqa: D102
+        return self._gain
+
+    def in_catch_region(self, offset):  # noqa: D102
+        weights = np.array([1.0, 0.3, 1.0, 0.3])
+        return np.linalg.norm(offset * weights, axis=1) < self.catch_radius
+
+    def swing_up(self, states):  # noqa: D102
+        shoulder = self._pump(states, states[:, 1])
+        elbow = -self.kp * self.system.wrap(states)[:, 2] - self.kd * states[:, 3]
+        return np.stack([shoulder, np.clip(elbow, -self.max_action, self.max_action)], axis=1)
 
 
 def reference_controller(env, **options) -> ReferenceController:

@@ -115,6 +115,7 @@ def evaluate_policy(
     seed: int = TEST_SEED,
     threshold: float = SUCCESS_THRESHOLD,
     env_kwargs: Mapping[str, Any] | None = None,
+    random_reset: bool = False,
 ) -> Evaluation:
     """Run the test trajectories of a policy from rest and measure the test error.
 
@@ -133,8 +134,11 @@ def evaluate_policy(
     threshold : float, default=0.2
         Success threshold in rad.
     env_kwargs : mapping, optional
-        Keywords of the environment (e.g. ``max_torque``); ``random_reset``
-        is always off: tests start from rest.
+        Keywords of the environment (e.g. ``max_torque``); its
+        ``random_reset`` is ignored (see the next parameter).
+    random_reset : bool, default=False
+        Start from the environment's random reset instead of rest, for the
+        record (the paper's test error and every table start from rest).
 
     Returns
     -------
@@ -154,7 +158,7 @@ def evaluate_policy(
     if int(n_trajectories) < 1:
         raise ValueError(f"n_trajectories={n_trajectories!r} must be at least 1")
     n_trajectories = int(n_trajectories)
-    kwargs = {**dict(env_kwargs or {}), "random_reset": False}
+    kwargs = {**dict(env_kwargs or {}), "random_reset": bool(random_reset)}
     envs = [gym.make(task.env_id, **kwargs).unwrapped for _ in range(n_trajectories)]
     n_steps = task.episode_steps
     for i, env in enumerate(envs):

@@ -244,3 +244,13 @@ register(
         reference_controller="rl.controllers:AcrobotSwingUp",  # solves 0/5 (see above)
     )
 )
+register(
+    Task(
+        "fully_actuated_double_pendulum",
+        "lyapest/FullyActuatedDoublePendulum-v0",
+        "rl.envs.double_pendulum:FullyActuatedDoublePendulumEnv",
+        reward_grid=31,
+        online_grid=15,
+        reference_controller="rl.controllers:DoublePendulumSwingUp",
+    )
+)

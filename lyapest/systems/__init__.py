@@ -12,7 +12,7 @@ from lyapest.systems import zoo
 from lyapest.systems.base import FlowSystem, MapSystem, System, SystemFacts, instantiate
 from lyapest.systems.cartpole import CartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
-from lyapest.systems.double_pendulum import DoublePendulum
+from lyapest.systems.double_pendulum import DoublePendulum, FullyActuatedDoublePendulum
 from lyapest.systems.linear import LinearFlow, LinearMap
 from lyapest.systems.pendulum import Pendulum
 
@@ -24,6 +24,7 @@ __all__ = [
     "Pendulum",
     "CartPole",
     "DoublePendulum",
+    "FullyActuatedDoublePendulum",
     "Lorenz",
     "Rossler",
     "Henon",
@@ -49,6 +50,7 @@ for _cls in (
     Pendulum,
     CartPole,
     DoublePendulum,
+    FullyActuatedDoublePendulum,
     Lorenz,
     Rossler,
     Henon,

@@ -1,8 +1,13 @@
-"""Double pendulum driven at the elbow only (Acrobot)."""
+"""Double pendulum: driven at the elbow only (Acrobot), or at both joints.
+
+One Lagrangian, two sets of actuators: :class:`DoublePendulum` has a torque at
+the elbow, :class:`FullyActuatedDoublePendulum` one at the shoulder too, and
+differs from it only in :meth:`DoublePendulum.joint_torques`.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -25,11 +30,12 @@ class DoublePendulum(FlowSystem):
 
         M_{11} &= m_1 l_{c1}^2 + m_2 (l_1^2 + l_{c2}^2 + 2 l_1 l_{c2} c_2) + I_1 + I_2 \\
         M_{12} &= m_2 (l_{c2}^2 + l_1 l_{c2} c_2) + I_2, \qquad M_{22} = m_2 l_{c2}^2 + I_2 \\
-        \phi_1 &= m_2 l_1 l_{c2} s_2 (2 \dot\theta_1 \dot\theta_2 + \dot\theta_2^2)
+        \phi_1 &= \tau_1 + m_2 l_1 l_{c2} s_2 (2 \dot\theta_1 \dot\theta_2 + \dot\theta_2^2)
                  - (m_1 l_{c1} + m_2 l_1) g \sin\theta_1 - m_2 l_{c2} g s_{12} \\
-        \phi_2 &= \tau - m_2 l_1 l_{c2} s_2 \dot\theta_1^2 - m_2 l_{c2} g s_{12}
+        \phi_2 &= \tau_2 - m_2 l_1 l_{c2} s_2 \dot\theta_1^2 - m_2 l_{c2} g s_{12}
 
-    and ``M q'' = phi``.
+    and ``M q'' = phi``, with the shoulder torque ``tau_1 = 0`` and the elbow
+    torque ``tau_2`` the action (:meth:`joint_torques`).
     """
 
     name: ClassVar[str] = "double_pendulum"
@@ -89,8 +95,9 @@ class DoublePendulum(FlowSystem):
         s1, c1, s2, c2 = np.sin(th1), np.cos(th1), np.sin(th2), np.cos(th2)
         s12, c12 = s1 * c2 + c1 * s2, c1 * c2 - s1 * s2  # sin, cos of theta1 + theta2
         mass = self._mass(c2)
-        phi1 = k * s2 * (2.0 * w1 * w2 + w2 * w2) - g1 * s1 - g2 * s12
-        phi2 = u[:, 0] - k * s2 * w1 * w1 - g2 * s12
+        tau1, tau2, dtau_du = self.joint_torques(u)
+        phi1 = tau1 + k * s2 * (2.0 * w1 * w2 + w2 * w2) - g1 * s1 - g2 * s12
+        phi2 = tau2 - k * s2 * w1 * w1 - g2 * s12
         if not with_jacobians:
             return second_order_field(x, mass, (phi1, phi2))
         dmass = {2: (-2.0 * k * s2, -k * s2, 0.0)}
@@ -104,8 +111,28 @@ class DoublePendulum(FlowSystem):
         dphi2[:, 1] = -2.0 * k * s2 * w1
         dphi2[:, 2] = -k * c2 * w1 * w1 - g2 * c12
         dphi2[:, 3] = 0.0
-        du = (np.zeros((x.shape[0], 1)), np.ones((x.shape[0], 1)))
-        return second_order_field(x, mass, (phi1, phi2), True, dmass, (dphi1, dphi2), du)
+        return second_order_field(x, mass, (phi1, phi2), True, dmass, (dphi1, dphi2), dtau_du)
+
+    def joint_torques(self, u):
+        """Torques at the shoulder and the elbow that the actions apply, and their derivatives.
+
+        The only place the actuators enter the equations: a subclass with other
+        actuators (:class:`FullyActuatedDoublePendulum`) overrides this alone.
+
+        Parameters
+        ----------
+        u : ndarray of shape (batch, m)
+            Actions in N·m.
+
+        Returns
+        -------
+        tau1, tau2 : ndarray of shape (batch,)
+            Shoulder and elbow torques in N·m.
+        dtau_du : tuple of two ndarrays of shape (batch, m)
+            ``d tau1 / d u`` and ``d tau2 / d u``.
+        """
+        n = u.shape[0]
+        return np.zeros(n), u[:, 0], (np.zeros((n, 1)), np.ones((n, 1)))
 
     def energy(self, x) -> np.ndarray:
         """Total energy in J, zero at rest."""
@@ -128,3 +155,31 @@ class DoublePendulum(FlowSystem):
     def upright(self) -> np.ndarray:
         """Both links straight up, at rest."""
         return np.array([np.pi, 0.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True, eq=False)
+class FullyActuatedDoublePendulum(DoublePendulum):
+    """The same double pendulum with a torque at the shoulder and one at the elbow.
+
+    State, parameters and equations are :class:`DoublePendulum`'s; the action
+    is ``(shoulder_torque, elbow_torque)`` in N·m, entering the equations as
+    ``tau_1`` and ``tau_2``. With zero shoulder torque it is the Acrobot.
+
+    The RL task's limit, 4 N·m at each joint (``facts.action_limit``), is the
+    smallest of those measured (3, 4, 5, 7 N·m) at which the reference
+    controller (:class:`rl.controllers.DoublePendulumSwingUp`) swings up from
+    rest and balances on at least 4 of the 5 test trajectories at a 0.1-s hold
+    (docs/results/reference_controllers.md).
+    """
+
+    name: ClassVar[str] = "fully_actuated_double_pendulum"
+    action_names: ClassVar[tuple[str, ...]] = ("shoulder_torque", "elbow_torque")
+    facts: ClassVar[SystemFacts] = replace(
+        DoublePendulum.facts, title="Fully actuated double pendulum", action_limit=4.0
+    )
+
+    def joint_torques(self, u):
+        """Shoulder torque ``u[:, 0]``, elbow torque ``u[:, 1]`` (see the base class)."""
+        n = u.shape[0]
+        one, zero = np.ones((n, 1)), np.zeros((n, 1))
+        return u[:, 0], u[:, 1], (np.hstack([one, zero]), np.hstack([zero, one]))

@@ -3,7 +3,10 @@
 - ``lyapest/Pendulum-v0``: :class:`~rl.envs.pendulum.PendulumEnv`, torque 1.25 N·m;
 - ``lyapest/CartPole-v0``: :class:`~rl.envs.cartpole.CartPoleEnv`, force 2 N;
 - ``lyapest/DoublePendulum-v0``: :class:`~rl.envs.double_pendulum.DoublePendulumEnv`,
-  elbow torque 2 N·m.
+  elbow torque 2 N·m;
+- ``lyapest/FullyActuatedDoublePendulum-v0``:
+  :class:`~rl.envs.double_pendulum.FullyActuatedDoublePendulumEnv`, torque 4 N·m at
+  the shoulder and at the elbow.
 
 All step every 0.1 s, run 200-step (20-s) episodes (``max_episode_steps``),
 start at rest and take actions in [-1, 1]. Their ids, limits and steps are
@@ -20,7 +23,7 @@ from __future__ import annotations
 
 from rl.envs.base import LyapestEnv
 from rl.envs.cartpole import CartPoleEnv
-from rl.envs.double_pendulum import DoublePendulumEnv
+from rl.envs.double_pendulum import DoublePendulumEnv, FullyActuatedDoublePendulumEnv
 from rl.envs.pendulum import PendulumEnv
 
 __all__ = [
@@ -28,4 +31,5 @@ __all__ = [
     "PendulumEnv",
     "CartPoleEnv",
     "DoublePendulumEnv",
+    "FullyActuatedDoublePendulumEnv",
 ]

@@ -106,3 +106,39 @@ class DoublePendulumEnv(LyapestEnv):
         canvas.disc((0.0, 0.0), 0.6 * width, JOINT)
         canvas.disc(elbow, 0.6 * width, JOINT)
         return canvas.image
+
+
+class FullyActuatedDoublePendulumEnv(DoublePendulumEnv):
+    r"""The same swing-up with a torque at the shoulder and one at the elbow.
+
+    The physics is :class:`lyapest.systems.FullyActuatedDoublePendulum`:
+    :class:`DoublePendulumEnv`'s Acrobot with a second actuator at the
+    shoulder. Observations, rewards, starts and episodes are
+    :class:`DoublePendulumEnv`'s.
+
+    Why both joints: no controller is known to swing the elbow-only double
+    pendulum up from rest and catch it at a 0.1-s hold (its saturated LQR
+    holds a few per cent of a ±0.3-rad box about upright at 2 N·m), while
+    with a shoulder torque an energy pump plus an LQR catch solves it
+    (``docs/rl.md``, ``docs/results/reference_controllers.md``).
+
+    Action space
+    ------------
+    ``Box(-1, 1, (2,), float32)``: shoulder and elbow torques as fractions of
+    ``max_torque`` (the same limit at both joints).
+
+    Parameters
+    ----------
+    render_mode : {"rgb_array"}, optional
+    max_torque : float, optional
+        Torque in N·m that action 1 gives at each joint; default 4, the
+        system's ``facts.action_limit``.
+    random_reset : bool, default=False
+    reward : {"quadratic", "sparse"}, default="quadratic"
+
+    Version history
+    ---------------
+    * v0: initial version.
+    """
+
+    system_name = "fully_actuated_double_pendulum"
