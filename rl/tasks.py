@@ -209,9 +209,11 @@ def get(system: str | System) -> Task:
 # 31⁴ would cost minutes per refit, 15⁴ is a compromise. ``docs/rl.md`` lists
 # the interpolation errors (``benchmarks/bench_reward.py``).
 # Scripted references (energy pump, then LQR near upright: rl.controllers)
-# solve the pendulum and the cart-pole from rest on all 5 test trajectories
-# with these test errors (docs/results/reference_controllers.md: 1.068, 0.665;
-# tests/rl/test_controllers.py holds them); none solves the double pendulum.
+# solve the pendulum, the cart-pole and the fully actuated double pendulum from
+# rest on all 5 test trajectories with these test errors
+# (docs/results/reference_controllers.md: 1.068, 0.665, 1.012;
+# tests/rl/test_controllers.py holds them); none solves the elbow-only double
+# pendulum.
 register(
     Task(
         "pendulum",
@@ -252,5 +254,6 @@ register(
         reward_grid=31,
         online_grid=15,
         reference_controller="rl.controllers:DoublePendulumSwingUp",
+        reference_test_error=1.01,
     )
 )

@@ -7,11 +7,15 @@ a trained agent is. For the double pendulum, whose controller fails, the
 script also measures why: how much of a neighbourhood of upright the
 saturated LQR can hold at all (its basin), against the elbow's torque limit,
 and the smallest stabilising gain (the LQR gain as the action cost grows),
-which says how far from upright the torque limit still answers.
+which says how far from upright the torque limit still answers. For the
+fully actuated double pendulum (a torque at the shoulder too), it measures
+the controller at each torque limit tried: successes and test error from
+rest, when it arrives upright, successes from random resets, and the basin of
+its two-torque LQR.
 
     .venv/bin/python docs/results/reference_controllers.py > docs/results/reference_controllers.md
 
-Runs in about 10 s on one core.
+Runs in about 40 s on one core.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 from rl.controllers import lqr_gain, reference_controller
-from rl.evaluate import evaluate_policy
+from rl.evaluate import SUCCESS_THRESHOLD, evaluate_policy
 from rl.tasks import get as get_task
 
 CASES = [
@@ -28,11 +32,16 @@ CASES = [
     ("cartpole", {}),
     ("double_pendulum", {}),
     ("double_pendulum", {"max_torque": 7.0}),  # the authors' torque limit
+    ("fully_actuated_double_pendulum", {}),
 ]
 BASIN_TORQUES = (2.0, 7.0, 20.0)  # N·m at the elbow
 BASIN_HALF_WIDTHS = (0.05, 0.1, 0.3)  # rad on the angles; twice that in rad/s on the speeds
 BASIN_STARTS = 200
 BASIN_SECONDS = 10.0
+FULL = "fully_actuated_double_pendulum"
+FULL_TORQUES = (1.0, 2.0, 2.5, 3.0, 4.0, 5.0, 7.0)  # N·m at each joint
+FULL_BASIN_HALF_WIDTHS = (0.3, 0.5)
+RANDOM_STARTS = 20
 
 
 def controller_table() -> list[str]:
@@ -65,19 +74,66 @@ def basin_table() -> list[str]:
         + " |",
         "| ---: |" + " ---: |" * len(BASIN_HALF_WIDTHS),
     ]
-    n_steps = round(BASIN_SECONDS / system.dt)
     for torque in BASIN_TORQUES:
-        cells = []
-        for half in BASIN_HALF_WIDTHS:
-            rng = np.random.default_rng(0)
-            scale = np.array([half, 2 * half, half, 2 * half])
-            x = upright + rng.uniform(-1.0, 1.0, (BASIN_STARTS, 4)) * scale
-            for _ in range(n_steps):
-                offset = system.wrap(x - upright)
-                x = system.step(x, np.clip(-offset @ gain.T, -torque, torque))
-            held = np.abs(system.wrap(x - upright)).max(axis=1) < 0.05
-            cells.append(f"{held.mean():.0%}")
+        cells = [f"{basin(system, gain, torque, half):.0%}" for half in BASIN_HALF_WIDTHS]
         rows.append(f"| {torque:g} | " + " | ".join(cells) + " |")
+    return rows
+
+
+def basin(system, gain: np.ndarray, torque: float, half: float) -> float:
+    """Fraction of starts in the box about upright that the saturated LQR holds.
+
+    ``BASIN_STARTS`` starts uniform within ``±half`` rad on the angles and
+    ``±2 half`` rad/s on the speeds, held at 0.1 s for ``BASIN_SECONDS``; held
+    means within 0.05 of upright on every coordinate at the end.
+    """
+    upright = np.asarray(system.upright, dtype=float)
+    rng = np.random.default_rng(0)
+    scale = np.array([half, 2 * half, half, 2 * half])
+    x = upright + rng.uniform(-1.0, 1.0, (BASIN_STARTS, 4)) * scale
+    for _ in range(round(BASIN_SECONDS / system.dt)):
+        offset = system.wrap(x - upright)
+        x = system.step(x, np.clip(-offset @ gain.T, -torque, torque))
+    return float((np.abs(system.wrap(x - upright)).max(axis=1) < 0.05).mean())
+
+
+def arrival_time(distances: np.ndarray, dt: float) -> np.ndarray:
+    """Time in s after which each trajectory stays within the success threshold of upright.
+
+    ``inf`` where it is not there at the end.
+    """
+    outside = distances >= SUCCESS_THRESHOLD
+    last = distances.shape[1] - np.argmax(outside[:, ::-1], axis=1)  # steps up to the last miss
+    return np.where(outside[:, -1], np.inf, np.where(outside.any(axis=1), last, 0) * dt)
+
+
+def fully_actuated_table() -> list[str]:
+    """Markdown rows: the fully actuated double pendulum's controller at each torque limit."""
+    system = get_task(FULL).make_system()
+    rows = [
+        "| torque limit per joint (N·m) | successes from rest | test error (rad) "
+        "| upright after (s) | successes from random resets | "
+        + " | ".join(f"LQR basin ±{a:g} rad, ±{2 * a:g} rad/s" for a in FULL_BASIN_HALF_WIDTHS)
+        + " |",
+        "| ---: | ---: | ---: | --- | ---: |" + " ---: |" * len(FULL_BASIN_HALF_WIDTHS),
+    ]
+    for torque in FULL_TORQUES:
+        options = {"max_torque": torque}
+        controller = reference_controller(gym.make(get_task(FULL).env_id, **options))
+        rest = evaluate_policy(controller, FULL, env_kwargs=options)
+        random = evaluate_policy(
+            controller, FULL, env_kwargs=options, random_reset=True, n_trajectories=RANDOM_STARTS
+        )
+        arrive = ", ".join(f"{t:.1f}" for t in arrival_time(rest.distances, system.dt))
+        basins = " | ".join(
+            f"{basin(system, controller.gain, torque, half):.0%}"
+            for half in FULL_BASIN_HALF_WIDTHS
+        )
+        rows.append(
+            f"| {torque:g} | {int(rest.success.sum())}/{rest.success.size} "
+            f"| {rest.test_error:.3f} | {arrive} "
+            f"| {int(random.success.sum())}/{random.success.size} | {basins} |"
+        )
     return rows
 
 
@@ -106,6 +162,17 @@ def main() -> None:
         f"error of 0.1 rad on the shoulder alone already asks {abs(k[0]) * 0.1:.1f} N·m, so "
         f"a 2-N·m elbow can answer shoulder errors up to about {2.0 / abs(k[0]):.3f} rad."
     )
+    print("\n## Fully actuated double pendulum: the torque limit\n")
+    print(
+        "The same double pendulum with a torque at the shoulder too (the same limit at both "
+        "joints); controller `rl.controllers.DoublePendulumSwingUp` (shoulder energy pump, "
+        "elbow PD holding the links in line, two-torque LQR catch). *Upright after*: the time "
+        f"after which each test trajectory stays within {SUCCESS_THRESHOLD:g} rad of upright "
+        f"(inf: not there at the end). Random resets: {RANDOM_STARTS} starts of the "
+        "environment's `random_reset=True`, scored the same way. Basin: as above, with the "
+        "controller's LQR and both torques saturated at the limit.\n"
+    )
+    print("\n".join(fully_actuated_table()))
 
 
 if __name__ == "__main__":

@@ -1,4 +1,5 @@
-"""Reference controllers: the pendulum and cart-pole tasks are solvable from rest."""
+"""Reference controllers: the pendulum, cart-pole and fully actuated double pendulum tasks
+are solvable from rest."""
 
 import gymnasium as gym
 import numpy as np
@@ -10,7 +11,9 @@ from rl.evaluate import evaluate_policy
 from rl.tasks import get as get_task
 
 
-@pytest.mark.parametrize("name", ["pendulum", "cartpole", "double_pendulum"])
+@pytest.mark.parametrize(
+    "name", ["pendulum", "cartpole", "double_pendulum", "fully_actuated_double_pendulum"]
+)
 def test_decode_inverts_the_environment_observation(name):
     env = gym.make(get_task(name).env_id).unwrapped
     rng = np.random.default_rng(0)
@@ -37,8 +40,9 @@ def test_lqr_gain_stabilises_the_linearised_step_map():
 
 @pytest.mark.parametrize(
     ("name", "max_error"),
-    # Measured test errors: 1.068 and 0.665 rad (SAC with the quadratic reward: 1.058, 0.772).
-    [("pendulum", 1.1), ("cartpole", 0.7)],
+    # Measured test errors: 1.068, 0.665 and 1.012 rad, all 5/5 (SAC with the quadratic
+    # reward: 1.058, 0.772 on the first two); docs/results/reference_controllers.md.
+    [("pendulum", 1.1), ("cartpole", 0.7), ("fully_actuated_double_pendulum", 1.05)],
 )
 def test_reference_controller_swings_up_and_balances(name, max_error):
     env = gym.make(get_task(name).env_id)
@@ -54,3 +58,22 @@ def test_unknown_system_is_named():
 
     with pytest.raises(ValueError, match="no reference controller for system 'lorenz'"):
         reference_controller(Fake())
+
+
+def test_fully_actuated_controller_fails_below_its_limit():
+    # At 2 N·m per joint the shoulder pump has not brought the energy in after
+    # 20 s (0/5, test error 2.610); the task's 4 N·m is the margin above 3 N·m,
+    # the smallest limit measured to solve it.
+    name = "fully_actuated_double_pendulum"
+    env = gym.make(get_task(name).env_id, max_torque=2.0)
+    result = evaluate_policy(reference_controller(env), name, env_kwargs={"max_torque": 2.0})
+    assert result.success.sum() == 0
+    assert result.test_error > 2.5
+
+
+def test_fully_actuated_controller_needs_two_torques():
+    from rl.controllers import DoublePendulumSwingUp
+
+    acrobot = systems.get("double_pendulum", dt=0.1, substeps=10)
+    with pytest.raises(ValueError, match="needs torques at both joints; 'double_pendulum' has 1"):
+        DoublePendulumSwingUp(acrobot, 2.0)
