@@ -14,6 +14,9 @@ an RL agent before it has learnt anything) could make them:
     state box of the system's default landscape ranges (``facts.ranges``)
     with the angles anywhere (the environments' ``random_reset=True``).
 
+The double pendulum with a torque at both joints
+(``fully_actuated_double_pendulum``) has the same two recordings.
+
 Every recording uses the RL task's control step and actuator limit, which
 live with each system (``facts.control_dt``, 0.1 s with the action held over
 the step, and ``facts.action_limit``), 10 RK4 substeps (:data:`SUBSTEPS`) and
@@ -230,6 +233,13 @@ _RECIPES = {
     "cartpole-random": Recipe("cartpole", "random", 500, seed=202, feedback=_cart_feedback()),
     "double_pendulum-rest": Recipe("double_pendulum", "rest", 900, seed=301),
     "double_pendulum-random": Recipe("double_pendulum", "random", 900, seed=302),
+    # The same double pendulum with a torque at the shoulder too: the same size.
+    "fully_actuated_double_pendulum-rest": Recipe(
+        "fully_actuated_double_pendulum", "rest", 900, seed=401
+    ),
+    "fully_actuated_double_pendulum-random": Recipe(
+        "fully_actuated_double_pendulum", "random", 900, seed=402
+    ),
 }
 
 # Checksums of the committed files, written by `python datasets/make_datasets.py`
@@ -259,6 +269,14 @@ _CHECKSUMS: dict[str, tuple[str, str]] = {
     "double_pendulum-random": (
         "61ea7f094e00ec0ff7bd30661ae1b5c0cc133c5a80facc5c437c02459d6c1058",
         "1f4c3937a449da282a20f0c257adab863eb04705d4136fcfc26b3b3c4cd001df",
+    ),
+    "fully_actuated_double_pendulum-rest": (
+        "511d15d1a0ec7bf8d3d5dcae6c6611c4a4d1922b37c40e936bc335e4b1d9af00",
+        "7b8b8df75205e5522bc715ee26bdb07180d650d2e454ddd541e5b755cfabf45b",
+    ),
+    "fully_actuated_double_pendulum-random": (
+        "1473d820a3f033717af24b46f32092acfad2d8824e9bf37e6eb19e04893deeae",
+        "e3fc1edb486de4121e611a801bb723bb083645cc4202c5e061ef5d503b6aa406",
     ),
 }
 
@@ -298,16 +316,18 @@ def find_builtin(name: str) -> BuiltinDataset | None:
     Parameters
     ----------
     name : str
-        Case-insensitive, ``double-pendulum`` for ``double_pendulum`` and a
-        trailing ``.npz`` accepted (``"Pendulum-Rest"``, ``"pendulum-rest.npz"``).
+        Case-insensitive, ``-`` for ``_`` in the system's name
+        (``double-pendulum-rest``) and a trailing ``.npz`` accepted
+        (``"Pendulum-Rest"``, ``"pendulum-rest.npz"``).
 
     Returns
     -------
     BuiltinDataset or None
     """
-    key = str(name).strip().lower().replace("double-pendulum", "double_pendulum")
+    key = str(name).strip().lower()
     key = key[:-4] if key.endswith(".npz") else key
-    return BUILTIN.get(key)
+    system, dash, start = key.rpartition("-")  # "<system>-<start>"
+    return BUILTIN.get(system.replace("-", "_") + dash + start)
 
 
 def _lookup(name: str) -> BuiltinDataset:

@@ -65,6 +65,34 @@ def test_regenerating_a_recipe_gives_the_committed_arrays():
     assert content_digest(stored) == entry.content_sha256
 
 
+def test_fully_actuated_recording_regenerates_and_drives_both_joints():
+    entry = BUILTIN["fully_actuated_double_pendulum-rest"]
+    ds = load_builtin(entry.name)
+    assert ds.action_names == ("shoulder_torque", "elbow_torque")
+    firsts = ds.states[[sl.start for sl in ds.episodes()]]
+    assert np.abs(firsts).max() <= bd.REST_NOISE + 1e-7
+    # Independent OU pushes on each joint, a third of them at the 4-N·m limit.
+    at_limit = np.mean(np.abs(ds.actions) >= 4.0 - 1e-6, axis=0)
+    assert np.all((0.2 < at_limit) & (at_limit < 0.45))
+    assert abs(np.corrcoef(ds.actions.T)[0, 1]) < 0.05
+    # The shoulder torque makes the top reachable by chance: about half the
+    # samples carry the upright state's energy (the elbow-only recording: 1%).
+    s = systems.get(entry.recipe.system)
+    ratio = s.energy(ds.states) / s.energy(s.upright[None])[0]
+    assert 0.4 < np.mean(ratio >= 0.9) < 0.6
+    fresh = entry.recipe.record()
+    stored = TrajectoryDataset(
+        fresh.states.astype(np.float32),
+        fresh.actions.astype(np.float32),
+        dt=fresh.dt,
+        episode_ids=fresh.episode_ids,
+        periods=fresh.periods,
+        state_names=fresh.state_names,
+        action_names=fresh.action_names,
+    )
+    assert content_digest(stored) == entry.content_sha256
+
+
 @pytest.mark.parametrize("name", list(BUILTIN))
 def test_each_file_is_recorded_under_its_systems_task(name):
     # The file's own metadata against the system's facts, which the RL tasks read too.
@@ -302,6 +330,10 @@ def test_resolve_dataset_takes_a_dataset_a_file_or_a_builtin_name(tmp_path):
     loaded = bd.resolve_dataset(path)
     np.testing.assert_array_equal(loaded.states, small.states)
     assert bd.find_builtin("double-pendulum-rest.npz") is BUILTIN["double_pendulum-rest"]
+    assert (
+        bd.find_builtin("Fully-Actuated-Double-Pendulum-random")
+        is BUILTIN["fully_actuated_double_pendulum-random"]
+    )
     assert bd.find_builtin("lorenz-rest") is None
     with pytest.raises(ValueError, match=r"dataset='nope/none.npz': no such file"):
         bd.resolve_dataset("nope/none.npz")
