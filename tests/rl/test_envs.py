@@ -12,7 +12,10 @@ from rl.envs.pendulum import PendulumEnv
 from rl.rewards import make_reward
 from rl.wrappers import LyapunovReward
 
-IDS = [tasks.get(name).env_id for name in ("pendulum", "cartpole", "double_pendulum")]
+IDS = [
+    tasks.get(name).env_id
+    for name in ("pendulum", "cartpole", "double_pendulum", "fully_actuated_double_pendulum")
+]
 
 
 @pytest.fixture(params=IDS)
@@ -100,6 +103,17 @@ def test_reset_options_override_the_start(env_id):
     start = np.linspace(0.1, 0.4, n)
     _, info = env.reset(options={"state": start})
     np.testing.assert_array_equal(info["state"], start)
+
+
+def test_fully_actuated_env_drives_the_shoulder_with_the_first_action():
+    env = gym.make("lyapest/FullyActuatedDoublePendulum-v0").unwrapped
+    assert env.action_space.shape == (2,) and env.max_action == 4.0
+    env.reset(options={"state": np.zeros(4)})
+    env.step(np.array([1.0, 0.0], dtype=np.float32))
+    # The same state as the system's own step with 4 N·m at the shoulder, none at the elbow.
+    expected = env.system.step(np.zeros(4), np.array([4.0, 0.0]))
+    np.testing.assert_array_equal(env.state, expected)
+    assert expected[1] > 0.1  # the first link starts to turn
 
 
 def test_observation_is_cos_sin_of_angles_and_clipped_velocities(env_id):
