@@ -9,7 +9,7 @@ import pytest
 from lyapest import model_spectrum, systems
 from lyapest.systems import SystemFacts
 
-ROBOTS = ("pendulum", "cartpole", "double_pendulum")
+ROBOTS = ("pendulum", "cartpole", "double_pendulum", "fully_actuated_double_pendulum")
 ALL = tuple(systems.available())
 
 
