@@ -83,6 +83,11 @@ def lqr_gain(system: System, state, q_diag, r: float = 1.0) -> np.ndarray:
     return np.linalg.solve(rr + b.T @ p @ b, b.T @ p @ a)
 
 
+def _in_catch_ball(offset: np.ndarray, radius: float) -> np.ndarray:
+    """The double pendulums' catch, (batch,) bool: ``|(Δθ1, 0.3 Δθ̇1, Δθ2, 0.3 Δθ̇2)| < radius``."""
+    return np.linalg.norm(offset * np.array([1.0, 0.3, 1.0, 0.3]), axis=1) < radius
+
+
 class ReferenceController(ABC):
     """A scripted policy: swing up by energy pumping, catch with LQR.
 
@@ -274,8 +279,7 @@ class AcrobotSwingUp(ReferenceController):
         return self._gain
 
     def in_catch_region(self, offset):  # noqa: D102
-        weights = np.array([1.0, 0.3, 1.0, 0.3])
-        return np.linalg.norm(offset * weights, axis=1) < self.catch_radius
+        return _in_catch_ball(offset, self.catch_radius)
 
     def swing_up(self, states):  # noqa: D102
         s = self.system
@@ -339,8 +343,7 @@ class DoublePendulumSwingUp(ReferenceController):
         return self._gain
 
     def in_catch_region(self, offset):  # noqa: D102
-        weights = np.array([1.0, 0.3, 1.0, 0.3])
-        return np.linalg.norm(offset * weights, axis=1) < self.catch_radius
+        return _in_catch_ball(offset, self.catch_radius)
 
     def swing_up(self, states):  # noqa: D102
         shoulder = self._pump(states, states[:, 1])

@@ -15,7 +15,7 @@ its two-torque LQR.
 
     .venv/bin/python docs/results/reference_controllers.py > docs/results/reference_controllers.md
 
-Runs in about 40 s on one core.
+Runs in about 30 s on one core.
 """
 
 from __future__ import annotations

@@ -165,11 +165,13 @@ class FullyActuatedDoublePendulum(DoublePendulum):
     is ``(shoulder_torque, elbow_torque)`` in N·m, entering the equations as
     ``tau_1`` and ``tau_2``. With zero shoulder torque it is the Acrobot.
 
-    The RL task's limit, 4 N·m at each joint (``facts.action_limit``), is the
-    smallest of those measured (3, 4, 5, 7 N·m) at which the reference
-    controller (:class:`rl.controllers.DoublePendulumSwingUp`) swings up from
-    rest and balances on at least 4 of the 5 test trajectories at a 0.1-s hold
-    (docs/results/reference_controllers.md).
+    The RL task's limit, 4 N·m at each joint (``facts.action_limit``), was
+    measured with the reference controller
+    (:class:`rl.controllers.DoublePendulumSwingUp`, 0.1-s hold, 20-s
+    episodes; docs/results/reference_controllers.md): 3 N·m is the smallest
+    limit tried at which it swings up from rest and balances (5/5; 2.5 N·m:
+    3/5), but its energy pump takes 12.5-12.9 s; at 4 N·m it takes 9 s,
+    leaving time to balance.
     """
 
     name: ClassVar[str] = "fully_actuated_double_pendulum"
