@@ -77,3 +77,23 @@ def test_fully_actuated_controller_needs_two_torques():
     acrobot = systems.get("double_pendulum", dt=0.1, substeps=10)
     with pytest.raises(ValueError, match="needs torques at both joints; 'double_pendulum' has 1"):
         DoublePendulumSwingUp(acrobot, 2.0)
+
+
+def test_evaluation_from_random_resets_is_opt_in():
+    class Idle:
+        def predict(self, obs, deterministic=True):
+            return np.zeros((len(obs), 1)), None
+
+    rest = evaluate_policy(Idle(), "pendulum", env_kwargs={"random_reset": True})
+    assert np.all(rest.distances > np.pi - 0.07)  # the env's own random_reset is overridden
+    spread = evaluate_policy(Idle(), "pendulum", random_reset=True, n_trajectories=20)
+    # Uniform angles and speeds up to 8 rad/s: some start near upright or go over it.
+    assert spread.distances[:, 0].min() < 1.0 and spread.distances[:, 0].std() > 0.5
+
+
+def test_fully_actuated_controller_from_random_resets():
+    # For the record (docs/results/reference_controllers.md): 17 of 20 at 4 N·m.
+    name = "fully_actuated_double_pendulum"
+    env = gym.make(get_task(name).env_id)
+    result = evaluate_policy(reference_controller(env), name, random_reset=True, n_trajectories=20)
+    assert result.success.sum() >= 16  # one of margin: chaotic starts, last bits of libm
