@@ -75,8 +75,8 @@ def test_fully_actuated_recording_regenerates_and_drives_both_joints():
     at_limit = np.mean(np.abs(ds.actions) >= 4.0 - 1e-6, axis=0)
     assert np.all((0.2 < at_limit) & (at_limit < 0.45))
     assert abs(np.corrcoef(ds.actions.T)[0, 1]) < 0.05
-    # The shoulder torque makes the top reachable by chance: about half the
-    # samples carry the upright state's energy (the elbow-only recording: 1%).
+    # The shoulder torque makes the top reachable by chance: 49% of the samples
+    # carry 0.9 of the upright state's energy or more (the elbow-only recording: 1.2%).
     s = systems.get(entry.recipe.system)
     ratio = s.energy(ds.states) / s.energy(s.upright[None])[0]
     assert 0.4 < np.mean(ratio >= 0.9) < 0.6
