@@ -9,8 +9,10 @@ import numpy as np
 
 from lyapest.systems._mechanics import kinetic_energy, second_order_field
 from lyapest.systems.base import FlowSystem, SystemFacts
+from lyapest.systems.registry import register
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class CartPole(FlowSystem):
     r"""Frictionless cart-pole with a point-mass pole.

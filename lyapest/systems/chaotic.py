@@ -13,8 +13,10 @@ from typing import ClassVar
 import numpy as np
 
 from lyapest.systems.base import FlowSystem, MapSystem, SystemFacts
+from lyapest.systems.registry import register
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class Lorenz(FlowSystem):
     r"""Lorenz (1963): :math:`\dot x = \sigma(y - x),\ \dot y = x(\rho - z) - y,\ \dot z = xy - \beta z`."""  # noqa: E501
@@ -51,6 +53,7 @@ class Lorenz(FlowSystem):
         return np.array([1.0, 1.0, 20.0])
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class Rossler(FlowSystem):
     r"""Rössler (1976): :math:`\dot x = -y - z,\ \dot y = x + a y,\ \dot z = b + z(x - c)`."""
@@ -87,6 +90,7 @@ class Rossler(FlowSystem):
         return np.array([1.0, 1.0, 0.0])
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class Henon(MapSystem):
     r"""Hénon map: :math:`x' = 1 - a x^2 + y,\ y' = b x`."""
@@ -120,6 +124,7 @@ class Henon(MapSystem):
         return np.array([0.1, 0.1])
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class Logistic(MapSystem):
     r"""Logistic map :math:`x' = r x (1 - x)`."""

@@ -10,6 +10,7 @@ import numpy as np
 import scipy.linalg
 
 from lyapest.systems.base import FlowSystem, MapSystem, SystemFacts
+from lyapest.systems.registry import register
 
 
 def _check_matrices(a, b):
@@ -66,6 +67,7 @@ class _Linear:
         return np.broadcast_to(self.B, (x.shape[0], *self.B.shape))
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class LinearMap(_Linear, MapSystem):
     """``x_{t+1} = A x_t + B u_t``; Lyapunov exponents ``log |eig(A)|`` per step."""
@@ -77,6 +79,7 @@ class LinearMap(_Linear, MapSystem):
     dt: float = 1.0
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class LinearFlow(_Linear, FlowSystem):
     """``x' = A x + B u``; exponents are the real parts of ``eig(A)``.

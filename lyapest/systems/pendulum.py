@@ -8,8 +8,10 @@ from typing import ClassVar
 import numpy as np
 
 from lyapest.systems.base import FlowSystem, SystemFacts
+from lyapest.systems.registry import register
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class Pendulum(FlowSystem):
     r"""Pendulum with a torque at the pivot.

@@ -1,76 +1,43 @@
-"""A robot added without touching any file of the project: its system, its env, the registry.
+"""A robot added in three files: its system file, its env, one ``rl.tasks.register`` call.
 
-The toy robot is a damped pendulum with its own coordinate names, defined here:
-its system carries its facts (units, ranges, horizon, action limit, control
-step), its environment says how to observe it, and two ``register`` calls make
-it known. Spectra, landscapes, rewards and environment steps then work as
-for the built-in robots.
+The toy robot is a damped pendulum with its own coordinate names. Its system
+file (``toy_systems/toy_pendulum.py``, written as it would sit in
+``lyapest/systems/``) carries its facts (units, ranges, horizon, action limit,
+control step) and registers itself; this test puts its folder on the package
+path of ``lyapest.systems``, so the registry discovers it with no edit to
+``lyapest/systems/__init__.py``. Its environment says how to observe it, and
+one ``tasks.register`` call makes the task known. Spectra, landscapes, rewards
+and environment steps then work as for the built-in robots.
 """
 
-from dataclasses import dataclass
-from typing import ClassVar
+import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
 import scipy.linalg
 
+import lyapest.systems
 from lyapest import model_spectrum, suple, systems
 from lyapest.landscape import compute_landscape
-from lyapest.systems import FlowSystem, SystemFacts
 from rl import tasks
 from rl.envs.base import LyapestEnv
 from rl.rewards import make_reward
 
 ENV_ID = "lyapest-test/ToyPendulum-v0"
-
-
-@dataclass(frozen=True, eq=False)
-class ToyPendulum(FlowSystem):
-    """``phi'' = u - c phi' - (g / l) sin(phi)``, unit mass, ``phi`` from hanging down."""
-
-    name: ClassVar[str] = "toy_pendulum"
-    state_names: ClassVar[tuple[str, ...]] = ("phi", "phi_dot")
-    action_names: ClassVar[tuple[str, ...]] = ("torque",)
-    state_periods: ClassVar[tuple] = (2 * np.pi, None)
-    facts: ClassVar[SystemFacts] = SystemFacts(
-        title="Toy pendulum",
-        units={"phi": "rad", "phi_dot": "rad/s"},
-        ranges={"phi_dot": (-8.0, 8.0)},
-        horizon_seconds=0.4,
-        action_limit=1.0,
-        control_dt=0.1,
-    )
-
-    gravity: float = 9.81
-    length: float = 1.0
-    damping: float = 0.05
-    dt: float = 0.01
-
-    def vector_field(self, x, u):
-        phi, omega = x[:, 0], x[:, 1]
-        alpha = u[:, 0] - self.damping * omega - self.gravity / self.length * np.sin(phi)
-        return np.stack([omega, alpha], axis=1)
-
-    def jacobian(self, x, u):
-        jac = np.zeros((x.shape[0], 2, 2))
-        jac[:, 0, 1] = 1.0
-        jac[:, 1, 0] = -self.gravity / self.length * np.cos(x[:, 0])
-        jac[:, 1, 1] = -self.damping
-        return jac
-
-    def action_jacobian(self, x, u):
-        jac = np.zeros((x.shape[0], 2, 1))
-        jac[:, 1, 0] = 1.0
-        return jac
-
-    def energy(self, x):
-        x = np.asarray(x, dtype=float)
-        return 0.5 * x[..., 1] ** 2 + self.gravity / self.length * (1 - np.cos(x[..., 0]))
-
-    @property
-    def upright(self):
-        return np.array([np.pi, 0.0])
+SYSTEM_FILES = Path(__file__).parent / "toy_systems"
+BUILT_IN = [
+    "cartpole",
+    "double_pendulum",
+    "henon",
+    "linear_flow",
+    "linear_map",
+    "logistic",
+    "lorenz",
+    "pendulum",
+    "rossler",
+]
 
 
 class ToyPendulumEnv(LyapestEnv):
@@ -82,15 +49,28 @@ class ToyPendulumEnv(LyapestEnv):
 
 @pytest.fixture(scope="module")
 def toy():
-    systems.register(ToyPendulum)
-    task = tasks.register(
-        tasks.Task("toy_pendulum", ENV_ID, ToyPendulumEnv, reward_grid=21, online_grid=11)
-    )
-    yield task
+    # The system file joins the package as if it were lyapest/systems/toy_pendulum.py.
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(lyapest.systems, "__path__", [*lyapest.systems.__path__, str(SYSTEM_FILES)])
+        assert "toy_pendulum" in systems.available()  # discovered, not listed anywhere
+        task = tasks.register(
+            tasks.Task("toy_pendulum", ENV_ID, ToyPendulumEnv, reward_grid=21, online_grid=11)
+        )
+        yield task
     # Leave the registries as they were: later tests list the robots and the tasks.
     from gymnasium.envs.registration import registry
 
-    del systems._REGISTRY["toy_pendulum"], tasks._TASKS["toy_pendulum"], registry[ENV_ID]
+    systems.unregister("toy_pendulum")
+    del sys.modules["lyapest.systems.toy_pendulum"], tasks._TASKS["toy_pendulum"], registry[ENV_ID]
+
+
+def test_the_system_registers_itself_from_its_own_file(toy):
+    system = systems.get("toy_pendulum")
+    assert type(system).__module__ == "lyapest.systems.toy_pendulum"
+    assert type(system).__name__ == "ToyPendulum"
+    # The built-in names and the zoo's namespace are untouched by the discovery.
+    assert [n for n in systems.available() if n != "toy_pendulum"] == BUILT_IN
+    assert systems.get("zoo.chua").name == "zoo.chua"
 
 
 def test_the_task_reads_the_systems_facts(toy):

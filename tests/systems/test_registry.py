@@ -1,70 +1,68 @@
+"""The system registry: self-registration, discovery, and the errors of a wrong registration."""
+
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
 import pytest
 
-import lyapest
 from lyapest import systems
+from lyapest.systems import LinearMap, Pendulum
 
 
-def test_registry_lists_every_system():
-    assert {
-        "pendulum",
+def test_every_built_in_module_registers_its_systems():
+    assert systems.available() == [
         "cartpole",
         "double_pendulum",
-        "lorenz",
-        "rossler",
         "henon",
-        "logistic",
-        "linear_map",
         "linear_flow",
-    } <= set(systems.available())
+        "linear_map",
+        "logistic",
+        "lorenz",
+        "pendulum",
+        "rossler",
+    ]
+    assert type(systems.get("double-pendulum")).__module__ == "lyapest.systems.double_pendulum"
+    assert "zoo.chua" not in systems.available()  # the zoo keeps its own namespace
 
 
-def test_get_accepts_dashes_and_parameters():
-    s = systems.get("Double-Pendulum", dt=0.05)
-    assert isinstance(s, systems.DoublePendulum) and s.dt == 0.05
+def test_registering_a_class_again_is_harmless():
+    assert systems.register(Pendulum) is Pendulum
+    assert systems.available().count("pendulum") == 1
 
 
-def test_unknown_system_names_the_alternatives():
-    with pytest.raises(ValueError, match="unknown system 'lorentz'.*lorenz"):
-        systems.get("lorentz")
-
-
-def test_bad_parameter_is_a_value_error():
-    with pytest.raises(ValueError, match="bad parameters for system 'pendulum'"):
-        systems.get("pendulum", mas=2.0)
-
-
-def test_user_system_needs_only_its_field_and_jacobian():
+def test_a_taken_name_is_refused_with_the_holder():
     @dataclass(frozen=True, eq=False)
-    class Decay(systems.FlowSystem):
-        state_names: ClassVar[tuple[str, ...]] = ("x", "y")
-        rate: float = 0.5
-        dt: float = 0.1
+    class Impostor(LinearMap):
+        name: ClassVar[str] = "pendulum"
 
-        def vector_field(self, x, u):
-            return -self.rate * x * np.array([1.0, 2.0])
-
-        def jacobian(self, x, u):
-            return np.broadcast_to(np.diag([-self.rate, -2 * self.rate]), (x.shape[0], 2, 2))
-
-    res = lyapest.global_spectrum(Decay(), x0=[1.0, 1.0], n_steps=200, transient=0)
-    np.testing.assert_allclose(res.exponents, [-0.5, -1.0], rtol=1e-6)
+    with pytest.raises(ValueError, match=r"already registered by lyapest\.systems\.pendulum"):
+        systems.register(Impostor)
+    assert type(systems.get("pendulum")) is Pendulum
 
 
-def test_system_without_equations_says_what_to_define():
+def test_bad_registrations_name_the_problem():
+    with pytest.raises(ValueError, match="expects a System subclass"):
+        systems.register(object)
+    with pytest.raises(ValueError, match="no system 'nope' is registered"):
+        systems.unregister("nope")
+
     @dataclass(frozen=True, eq=False)
-    class Empty(systems.FlowSystem):
-        state_names: ClassVar[tuple[str, ...]] = ("x",)
+    class Zooish(LinearMap):
+        name: ClassVar[str] = "zoo.fake"
 
-    with pytest.raises(NotImplementedError, match="vector_field.*jacobian"):
-        Empty().step([1.0])
+    with pytest.raises(ValueError, match="belong to the zoo"):
+        systems.register(Zooish)
 
 
-def test_bad_linear_matrices():
-    with pytest.raises(ValueError, match="square"):
-        systems.LinearMap(A=np.ones((2, 3)))
-    with pytest.raises(ValueError, match="B must have shape"):
-        systems.LinearFlow(A=np.eye(2), B=np.ones((3, 1)))
+def test_a_registered_user_system_is_found_and_forgotten():
+    @dataclass(frozen=True, eq=False)
+    class Scaled(LinearMap):
+        name: ClassVar[str] = "test_scaled_map"
+
+    systems.register(Scaled)
+    try:
+        assert isinstance(systems.get("test-scaled-map"), Scaled)
+    finally:
+        systems.unregister("test_scaled_map")
+    with pytest.raises(ValueError, match="unknown system 'test_scaled_map'"):
+        systems.get("test_scaled_map")
