@@ -48,6 +48,8 @@ __all__ = [
     "grid_states",
     "reference_state",
     "default_horizon",
+    "data_reference_state",
+    "data_grid",
 ]
 
 #: Points per coordinate when a spec does not say (the paper's 41⁴ grid).
@@ -110,6 +112,85 @@ def _default_range(system: System, index: int, base_state: np.ndarray) -> tuple[
             f"no default range for coordinate {name!r} of system {system.name!r}: "
             f"give it in the grid spec, e.g. '{name}=-1:1:{DEFAULT_POINTS}'"
         ) from None
+
+
+def data_reference_state(system: System | str, states) -> np.ndarray:
+    """A landscape's base state for data: the system's own, else the data's middle.
+
+    A system that names an :attr:`~lyapest.systems.System.upright` or a
+    :attr:`~lyapest.systems.System.typical_state` keeps it; otherwise (a
+    user's system with default facts) the base state is the per-coordinate
+    median of the recorded states, with the circular mean for periodic
+    coordinates, so that the planes pass through the data instead of through
+    an arbitrary zero.
+
+    Parameters
+    ----------
+    system : System or str
+    states : array_like of shape (N, n)
+        Recorded states.
+
+    Returns
+    -------
+    ndarray of shape (n,)
+    """
+    system = _as_system(system)
+    if system.upright is not None or system.typical_state is not None:
+        return system.reference_state
+    states = np.asarray(states, dtype=float)
+    base = np.median(states, axis=0)
+    for i, period in enumerate(system.periods):
+        if period is not None:
+            phase = 2 * np.pi * states[:, i] / period
+            base[i] = period * np.arctan2(np.sin(phase).mean(), np.cos(phase).mean()) / (2 * np.pi)
+    return base
+
+
+def data_grid(
+    system: System | str, states, points: int = DEFAULT_POINTS, *, base_state=None
+) -> dict[str, np.ndarray]:
+    """Axes for every coordinate: the system's default ranges, else the data's extent.
+
+    Periodic coordinates span one period around the base state and the others
+    use ``facts.ranges`` as in :func:`parse_grid`; a coordinate the facts do
+    not cover spans the recorded states' extent, ``(min, max)``. For a system
+    with complete facts this is ``parse_grid(points, system)``.
+
+    Parameters
+    ----------
+    system : System or str
+    states : array_like of shape (N, n)
+        Recorded states.
+    points : int, default=41
+        Points per axis.
+    base_state : array_like of shape (n,), optional
+        Default :func:`reference_state`.
+
+    Returns
+    -------
+    dict of str to ndarray
+
+    Raises
+    ------
+    ValueError
+        If a coordinate without a default range takes a single value in the data.
+    """
+    system = _as_system(system)
+    states = np.asarray(states, dtype=float)
+    base = reference_state(system) if base_state is None else np.asarray(base_state, float)
+    axes = {}
+    for i, name in enumerate(system.state_names):
+        if system.periods[i] is not None or name in system.facts.ranges:
+            lo, hi = _default_range(system, i, base)
+        else:
+            lo, hi = float(states[:, i].min()), float(states[:, i].max())
+            if not lo < hi:
+                raise ValueError(
+                    f"coordinate {name!r} of {system.name} takes the single value {lo:g} in the "
+                    f"data, so it spans no range; give its range in the system's facts.ranges"
+                )
+        axes[name] = np.linspace(lo, hi, int(points))
+    return axes
 
 
 # -- grid specs ----------------------------------------------------------------

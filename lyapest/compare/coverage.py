@@ -31,7 +31,7 @@ __all__ = [
 
 
 def is_robot(system: System) -> bool:
-    """Whether :func:`compare` can report on ``system``: it has an upright state and an energy."""
+    """Whether ``system`` is a robot: an upright state and an energy (reports then use both)."""
     return system.upright is not None and system.has_energy
 
 
@@ -39,16 +39,6 @@ def robot_names() -> tuple[str, ...]:
     """The registered robots, simplest first (fewest coordinates, then by name)."""
     found = [_systems.get(name) for name in _systems.available()]
     return tuple(s.name for s in sorted(found, key=lambda s: (s.state_dim, s.name)) if is_robot(s))
-
-
-def _as_robot(system: System | str) -> System:
-    system = _systems.get(system) if isinstance(system, str) else system
-    if not is_robot(system):
-        raise ValueError(
-            f"compare needs one of the robots {', '.join(robot_names())} (an upright state and an "
-            f"energy), got {system.name!r}"
-        )
-    return system
 
 
 def energy_ratio(system: System, states) -> np.ndarray:
@@ -94,21 +84,33 @@ def coverage_summary(system: System | str, dataset: TrajectoryDataset) -> dict[s
     Parameters
     ----------
     system : System or str
-        A robot (:func:`is_robot`).
     dataset : TrajectoryDataset
 
     Returns
     -------
     dict
-        ``energy_ratio`` quantiles (50, 90, 99, 100%) of ``E / E(upright)``;
-        ``fraction_above_upright_energy`` (``E >= 0.9 E(upright)``);
-        ``distance_to_upright`` quantiles (0, 1, 50%) in rad;
-        ``fraction_near_upright`` (every angle within
-        the system's ``facts.upright_tolerance``); ``ranges``: 1% and 99% quantiles of every
-        coordinate.
+        ``ranges``: 1% and 99% quantiles of every coordinate; for a robot
+        (:func:`is_robot`) also ``energy_ratio`` quantiles (50, 90, 99, 100%)
+        of ``E / E(upright)``; ``fraction_above_upright_energy`` (``E >= 0.9
+        E(upright)``); ``distance_to_upright`` quantiles (0, 1, 50%) in rad;
+        ``fraction_near_upright`` (every angle within the system's
+        ``facts.upright_tolerance``). Those are ``None`` for other systems.
     """
-    system = _as_robot(system)
+    system = _systems.get(system) if isinstance(system, str) else system
     states = dataset.states
+    ranges = {
+        name: [float(v) for v in np.quantile(states[:, i], [0.01, 0.99])]
+        for i, name in enumerate(dataset.state_names)
+    }
+    if not is_robot(system):
+        return {
+            "energy_ratio": None,
+            "fraction_above_upright_energy": None,
+            "distance_to_upright": None,
+            "upright_tolerance": None,
+            "fraction_near_upright": None,
+            "ranges": ranges,
+        }
     e = energy_ratio(system, states)
     d = distance_to_upright(system, states)
     tol = system.facts.upright_tolerance
@@ -120,10 +122,7 @@ def coverage_summary(system: System | str, dataset: TrajectoryDataset) -> dict[s
         "distance_to_upright": {"min": dq[0], "p1": dq[1], "p50": dq[2]},
         "upright_tolerance": tol,
         "fraction_near_upright": None if tol is None else float(np.mean(d <= tol)),
-        "ranges": {
-            name: [float(v) for v in np.quantile(states[:, i], [0.01, 0.99])]
-            for i, name in enumerate(dataset.state_names)
-        },
+        "ranges": ranges,
     }
 
 

@@ -137,7 +137,10 @@ def _analyse_plane(pc: PlaneComparison, system: System) -> dict[str, Any]:
         "unreliable_fraction": float(pc.unreliable.mean()),
         "cell_size": [float(np.ptp(a) / (a.size - 1)) for a in plane.axes],
     }
-    varied_angles = [d for d in plane.dims if system.periods[d] is not None]
+    # Distances to upright only where there is an upright (a robot's).
+    varied_angles = [
+        d for d in plane.dims if system.periods[d] is not None and system.upright is not None
+    ]
     for region, mask in (("covered", pc.covered), ("grid", np.ones_like(pc.covered))):
         im = _masked_argmax(model, mask, plane)
         js = _masked_argmax(sample, mask, plane)
