@@ -49,6 +49,7 @@ __all__ = [
     "reference_state",
     "default_horizon",
     "data_reference_state",
+    "data_ranges",
     "data_grid",
 ]
 
@@ -100,13 +101,15 @@ def default_horizon(system: System | str) -> int:
     return seconds_to_steps(seconds, system.dt)
 
 
-def _default_range(system: System, index: int, base_state: np.ndarray) -> tuple[float, float]:
+def _default_range(
+    system: System, index: int, base_state: np.ndarray, ranges: Mapping | None = None
+) -> tuple[float, float]:
     period = system.periods[index]
     if period is not None:
         return base_state[index] - 0.5 * period, base_state[index] + 0.5 * period
     name = system.state_names[index]
     try:
-        return system.facts.ranges[name]
+        return {**dict(ranges or {}), **system.facts.ranges}[name]
     except KeyError:
         raise ValueError(
             f"no default range for coordinate {name!r} of system {system.name!r}: "
@@ -146,15 +149,53 @@ def data_reference_state(system: System | str, states) -> np.ndarray:
     return base
 
 
+def data_ranges(system: System | str, states) -> dict[str, tuple[float, float]]:
+    """The recorded extent ``(min, max)`` of every coordinate the system has no range for.
+
+    Periodic coordinates and those in ``facts.ranges`` are left out (they have
+    defaults); pass the result as ``ranges=`` to :func:`parse_grid` or
+    :func:`resolve_grid` so that a grid covers the data of a system with
+    default facts.
+
+    Parameters
+    ----------
+    system : System or str
+    states : array_like of shape (N, n)
+        Recorded states.
+
+    Returns
+    -------
+    dict of str to (float, float)
+
+    Raises
+    ------
+    ValueError
+        If such a coordinate takes a single value in the data.
+    """
+    system = _as_system(system)
+    states = np.asarray(states, dtype=float)
+    out = {}
+    for i, name in enumerate(system.state_names):
+        if system.periods[i] is not None or name in system.facts.ranges:
+            continue
+        lo, hi = float(states[:, i].min()), float(states[:, i].max())
+        if not lo < hi:
+            raise ValueError(
+                f"coordinate {name!r} of {system.name} takes the single value {lo:g} in the "
+                "data, so it spans no range; give its range in the grid spec or in the "
+                "system's facts.ranges"
+            )
+        out[name] = (lo, hi)
+    return out
+
+
 def data_grid(
     system: System | str, states, points: int = DEFAULT_POINTS, *, base_state=None
 ) -> dict[str, np.ndarray]:
     """Axes for every coordinate: the system's default ranges, else the data's extent.
 
-    Periodic coordinates span one period around the base state and the others
-    use ``facts.ranges`` as in :func:`parse_grid`; a coordinate the facts do
-    not cover spans the recorded states' extent, ``(min, max)``. For a system
-    with complete facts this is ``parse_grid(points, system)``.
+    ``resolve_grid(points, system, ranges=data_ranges(system, states))``: for a
+    system with complete facts, ``parse_grid(points, system)``.
 
     Parameters
     ----------
@@ -169,28 +210,9 @@ def data_grid(
     Returns
     -------
     dict of str to ndarray
-
-    Raises
-    ------
-    ValueError
-        If a coordinate without a default range takes a single value in the data.
     """
-    system = _as_system(system)
-    states = np.asarray(states, dtype=float)
-    base = reference_state(system) if base_state is None else np.asarray(base_state, float)
-    axes = {}
-    for i, name in enumerate(system.state_names):
-        if system.periods[i] is not None or name in system.facts.ranges:
-            lo, hi = _default_range(system, i, base)
-        else:
-            lo, hi = float(states[:, i].min()), float(states[:, i].max())
-            if not lo < hi:
-                raise ValueError(
-                    f"coordinate {name!r} of {system.name} takes the single value {lo:g} in the "
-                    f"data, so it spans no range; give its range in the system's facts.ranges"
-                )
-        axes[name] = np.linspace(lo, hi, int(points))
-    return axes
+    ranges = data_ranges(system, states)
+    return resolve_grid(int(points), system, base_state=base_state, ranges=ranges)
 
 
 # -- grid specs ----------------------------------------------------------------
@@ -244,7 +266,9 @@ def _parse_count(text: str, item: str) -> int:
     return count
 
 
-def parse_grid(spec: str | int, system: System | str, *, base_state=None) -> dict[str, np.ndarray]:
+def parse_grid(
+    spec: str | int, system: System | str, *, base_state=None, ranges: Mapping | None = None
+) -> dict[str, np.ndarray]:
     """Read a grid spec into one axis per state coordinate.
 
     Parameters
@@ -257,6 +281,9 @@ def parse_grid(spec: str | int, system: System | str, *, base_state=None) -> dic
     base_state : array_like of shape (n,), optional
         Centre of the default range of periodic coordinates; default
         :func:`reference_state`.
+    ranges : mapping of str to (float, float), optional
+        Default ranges of coordinates the system's facts give none for, e.g.
+        the data's extent (:func:`data_ranges`).
 
     Returns
     -------
@@ -323,12 +350,14 @@ def parse_grid(spec: str | int, system: System | str, *, base_state=None) -> dic
     for i, name in enumerate(names):
         lo, hi, count = given.get(name, (None, None, None))
         if lo is None:
-            lo, hi = _default_range(system, i, base)
+            lo, hi = _default_range(system, i, base, ranges)
         axes[name] = np.linspace(lo, hi, count or default_count)
     return axes
 
 
-def resolve_grid(grid, system: System | str, *, base_state=None) -> dict[str, np.ndarray]:
+def resolve_grid(
+    grid, system: System | str, *, base_state=None, ranges: Mapping | None = None
+) -> dict[str, np.ndarray]:
     """Turn any accepted grid description into ``{name: axis}`` for every coordinate.
 
     Parameters
@@ -339,6 +368,8 @@ def resolve_grid(grid, system: System | str, *, base_state=None) -> dict[str, np
         from a mapping get their default range and :data:`DEFAULT_POINTS`.
     system : System or str
     base_state : array_like of shape (n,), optional
+    ranges : mapping of str to (float, float), optional
+        As for :func:`parse_grid`.
 
     Returns
     -------
@@ -346,7 +377,7 @@ def resolve_grid(grid, system: System | str, *, base_state=None) -> dict[str, np
     """
     system = _as_system(system)
     if not isinstance(grid, Mapping):
-        return parse_grid(grid, system, base_state=base_state)
+        return parse_grid(grid, system, base_state=base_state, ranges=ranges)
     unknown = set(grid) - set(system.state_names)
     if unknown:
         raise ValueError(
@@ -358,7 +389,7 @@ def resolve_grid(grid, system: System | str, *, base_state=None) -> dict[str, np
     for i, name in enumerate(system.state_names):
         value = grid.get(name)
         if value is None:
-            axes[name] = np.linspace(*_default_range(system, i, base), DEFAULT_POINTS)
+            axes[name] = np.linspace(*_default_range(system, i, base, ranges), DEFAULT_POINTS)
             continue
         if isinstance(value, tuple) and len(value) == 3:
             value = np.linspace(float(value[0]), float(value[1]), int(value[2]))
@@ -411,20 +442,23 @@ def resolve_vary(system: System, vary) -> tuple[int, ...]:
     return tuple(dims)
 
 
-def resolve_at(system: System, at) -> np.ndarray:
+def resolve_at(system: System, at, default=None) -> np.ndarray:
     """The base state of a landscape, shape (n,): the coordinates held fixed.
 
     Parameters
     ----------
     system : System
     at : array_like of shape (n,) or mapping of str to float, optional
-        ``None``: :func:`reference_state`; a mapping changes only the
-        coordinates it names.
+        ``None``: ``default``; a mapping changes only the coordinates it names
+        in ``default``.
+    default : array_like of shape (n,), optional
+        Default :func:`reference_state` (:func:`data_reference_state` for data).
     """
+    default = reference_state(system) if default is None else np.array(default, dtype=float)
     if at is None:
-        return reference_state(system)
+        return default
     if isinstance(at, Mapping):
-        state = reference_state(system)
+        state = default
         for name, value in at.items():
             if name not in system.state_names:
                 raise ValueError(

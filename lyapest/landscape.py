@@ -49,10 +49,13 @@ from typing import Any
 
 import numpy as np
 
+from lyapest.dataset import TrajectoryDataset, check_matches
 from lyapest.estimator import SpectrumDiagnostics, SpectrumEstimator, as_estimator
 from lyapest.grid import (
     DEFAULT_POINTS,
     _as_system,
+    data_ranges,
+    data_reference_state,
     default_horizon,
     grid_states,
     parse_grid,
@@ -66,6 +69,7 @@ from lyapest.landscape_result import Landscape, jsonable
 from lyapest.progress import progress_bar
 from lyapest.spectrum import max_le, suple
 from lyapest.systems.base import System
+from lyapest.systems.recorded import RecordedSpace
 from lyapest.validation import positive_int
 
 __all__ = [
@@ -78,6 +82,7 @@ __all__ = [
     "default_horizon",
     "compute_landscape",
     "pairwise_landscapes",
+    "data_landscape",
     "landscape_dask",
 ]
 
@@ -348,6 +353,119 @@ def pairwise_landscapes(
     ]
     return _evaluate(
         jobs, chunk_size, executor, progress, f"{system.name} planes", return_diagnostics
+    )
+
+
+def data_landscape(
+    dataset: TrajectoryDataset,
+    grid: str | int | Mapping = DEFAULT_POINTS,
+    horizon: int | None = None,
+    *,
+    spectra: SpectrumEstimator | None = None,
+    system: System | str | None = None,
+    vary: Sequence[str | int] | None = None,
+    at=None,
+    action=None,
+    chunk_size: int = 8192,
+    executor: concurrent.futures.Executor | None = None,
+    progress: bool | Callable[[int], None] = False,
+    return_diagnostics: bool = False,
+    label: str = "data",
+):
+    """A landscape of recorded data, with or without a model system.
+
+    The grid lies over the data: periodic coordinates span one period, the
+    others the system's default ranges or, where it has none (or there is no
+    system), the recorded extent (:func:`lyapest.grid.data_ranges`); the base
+    state is the system's upright or typical state, else the data's middle
+    (:func:`lyapest.grid.data_reference_state`). The spectra come from a
+    fitted estimator. Then :func:`compute_landscape` does the work, as for a
+    model landscape.
+
+    Parameters
+    ----------
+    dataset : TrajectoryDataset
+        The recording: coordinate names, periods, ``dt`` and the extent of the grid.
+    grid : str, int or mapping, default=41
+        As for :func:`compute_landscape`; ranges not given default as above.
+    horizon : int, optional
+        Steps per truncated spectrum; default the system's default horizon, else
+        the estimator's ``horizon``.
+    spectra : SpectrumEstimator, optional
+        A fitted estimator; default ``SampleLyapunov(horizon=horizon,
+        on_degenerate="ignore").fit(dataset)``.
+    system : System or str, optional
+        A system the data are a recording of, for its names, facts and
+        reference state (its equations are not used); default the dataset's
+        own coordinates (:class:`~lyapest.systems.recorded.RecordedSpace`).
+    vary, at, action, chunk_size, executor, progress, return_diagnostics
+        As for :func:`compute_landscape`; a mapping ``at`` changes the named
+        coordinates of the default base state.
+    label : str, default="data"
+        The landscape's system name when there is no system.
+
+    Returns
+    -------
+    Landscape, or (Landscape, SpectrumDiagnostics) with ``return_diagnostics``
+
+    Raises
+    ------
+    ValueError
+        If ``dataset`` is not a TrajectoryDataset, does not match ``system``,
+        no horizon is known, or a coordinate without a range is constant in the data.
+
+    Examples
+    --------
+    >>> from lyapest import record, systems
+    >>> pend = systems.get("pendulum", dt=0.1, substeps=10)
+    >>> rng = np.random.default_rng(0)
+    >>> starts = np.column_stack([rng.uniform(-np.pi, np.pi, 60), rng.uniform(-6, 6, 60)])
+    >>> data = record(pend, starts, 100, seed=1)
+    >>> land = data_landscape(data, 9, horizon=4)   # no model involved
+    >>> land.system, land.names, land.shape
+    ('data', ('theta', 'theta_dot'), (9, 9))
+    """
+    if not isinstance(dataset, TrajectoryDataset):
+        raise ValueError(
+            f"dataset must be a TrajectoryDataset, got {type(dataset).__name__}; load one with "
+            "lyapest.TrajectoryDataset.load(path) or lyapest.datasets.resolve_dataset(name)"
+        )
+    if system is None:
+        space = RecordedSpace.from_dataset(dataset, label)
+    else:
+        space = _as_system(system)
+        check_matches(space, dataset)
+    if horizon is None:
+        if space.facts.horizon_seconds is not None:
+            horizon = default_horizon(space)
+        elif spectra is not None and getattr(spectra, "horizon", None) is not None:
+            horizon = spectra.horizon
+        else:
+            raise ValueError(
+                f"no default horizon for {space.name!r}: give horizon (in steps of "
+                f"dt={space.dt:g})"
+            )
+    horizon = positive_int(horizon, "horizon")
+    if spectra is None:
+        from lyapest.sample import SampleLyapunov  # the data side's default estimator
+
+        spectra = SampleLyapunov(horizon=horizon, on_degenerate="ignore").fit(dataset)
+    base_state = resolve_at(space, at, data_reference_state(space, dataset.states))
+    axes = resolve_grid(
+        grid, space, base_state=base_state, ranges=data_ranges(space, dataset.states)
+    )
+    return compute_landscape(
+        space,
+        axes,
+        horizon,
+        vary=vary,
+        at=base_state,
+        action=action,
+        chunk_size=chunk_size,
+        executor=executor,
+        progress=progress,
+        spectra=spectra,
+        return_diagnostics=return_diagnostics,
     )
 
 

@@ -16,7 +16,7 @@ from lyapest import systems
 from lyapest.cli_support import UsageError
 from lyapest.dataset import TrajectoryDataset
 from lyapest.grid import parse_number
-from lyapest.systems.base import System
+from lyapest.systems.base import System, instantiate
 
 # Parameters that change how a spectrum is computed, not which system it is.
 _NUMERICAL_PARAMS = {"dt", "substeps"}
@@ -54,12 +54,101 @@ def _log_base(text: str) -> float:
 
 
 def _system_name(text: str) -> str:
+    """A registered name (normalised), or a ``package.module:name`` import path as given."""
+    if ":" in text:
+        return text.strip()
     key = text.strip().lower().replace("-", "_")
     if key not in systems.available():
         raise argparse.ArgumentTypeError(
-            f"unknown system {text!r}; available: {', '.join(systems.available())}"
+            f"unknown system {text!r}; available: {', '.join(systems.available())}, or an "
+            "import path package.module:name of your own system"
         )
     return key
+
+
+def _resolve_import(spec: str):
+    """The object an import path ``package.module:name`` names (a class, instance or factory)."""
+    import importlib
+
+    module_name, _, attr = spec.partition(":")
+    if not module_name or not attr or ":" in attr:
+        raise UsageError(
+            f"--system {spec!r}: an import path is package.module:name, e.g. mysim.models:MyRobot"
+        )
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        raise UsageError(
+            f"--system {spec!r}: module {exc.name!r} not found; run from the folder that holds "
+            "it, add that folder to PYTHONPATH, or install its package"
+        ) from None
+    except Exception as exc:  # the user's module raised while importing
+        raise UsageError(
+            f"--system {spec!r}: importing {module_name!r} failed: {type(exc).__name__}: {exc}"
+        ) from None
+    target = module
+    for part in attr.split("."):
+        if not hasattr(target, part):
+            public = sorted(n for n in dir(module) if not n.startswith("_"))
+            raise UsageError(
+                f"--system {spec!r}: module {module_name!r} has no attribute {attr!r} "
+                f"(it defines: {', '.join(public) or 'nothing public'})"
+            )
+        target = getattr(target, part)
+    return target
+
+
+def import_system(spec: str, params: dict | None = None) -> System:
+    """The system an import path ``package.module:name`` names, built with ``params``.
+
+    ``name`` may be a System class (built with ``params``), a System instance
+    or a zero-argument factory that returns one (``params`` then replace
+    fields of that system, :func:`dataclasses.replace`). The module is
+    imported as Python would (``sys.path``: the current folder under ``python
+    -m``, ``PYTHONPATH``, installed packages).
+
+    Raises
+    ------
+    UsageError
+        Naming the failure and its fix: a malformed path, a module that is not
+        found or fails to import, a missing attribute, or one that is not a system.
+    """
+    params = dict(params or {})
+    label = f"--system {spec!r}"
+    target = _resolve_import(spec)
+    attr = spec.partition(":")[2]
+    if isinstance(target, type) and issubclass(target, System):
+        try:
+            return instantiate(target, params, label)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
+    if not isinstance(target, (System, type)) and callable(target):
+        try:
+            target = target()
+        except Exception as exc:
+            raise UsageError(
+                f"{label}: calling {attr}() failed: {type(exc).__name__}: {exc}; a factory "
+                "must build the system with no arguments"
+            ) from None
+    if not isinstance(target, System):
+        raise UsageError(
+            f"{label}: {attr} is a {type(target).__name__}, not a system; name a "
+            "lyapest.systems.System subclass, an instance of one, or a zero-argument function "
+            "that returns one"
+        )
+    if not params:
+        return target
+    valid = [f.name for f in dataclasses.fields(target) if f.init]
+    unknown = sorted(set(params) - set(valid))
+    if unknown:
+        raise UsageError(
+            f"--param: {label} has no parameter {', '.join(map(repr, unknown))}; its "
+            f"parameters are {', '.join(valid)}"
+        )
+    try:
+        return dataclasses.replace(target, **params)
+    except (TypeError, ValueError) as exc:
+        raise UsageError(f"--param: {label}: {exc}") from None
 
 
 def _assignments(text: str | None, what: str) -> dict[str, float]:
@@ -86,8 +175,9 @@ def _add_system_arguments(
         "--system",
         required=True,
         type=_system_name,
-        metavar="NAME",
-        help=f"one of: {', '.join(names or systems.available())}",
+        metavar="NAME|MODULE:NAME",
+        help=f"one of: {', '.join(names or systems.available())}; or your own system as an "
+        "import path package.module:name (a System class, instance or zero-argument factory)",
     )
     parser.add_argument(
         "--param",
@@ -117,13 +207,23 @@ def _existing_files(folder: Path) -> set[Path]:
 
 
 def _make_system(args: argparse.Namespace, defaults: dict | None = None) -> System:
-    """``--system`` with its ``--param`` values over ``defaults`` (e.g. a dataset's ``dt``)."""
-    params: dict[str, float | int] = dict(defaults or {})
+    """``--system`` with its ``--param`` values over ``defaults`` (e.g. a dataset's ``dt``).
+
+    ``defaults`` apply to a registered name, and to an imported System class
+    where it has those fields; an imported instance or factory keeps its own.
+    """
+    given: dict[str, float | int] = {}
     for text in args.param:
         for name, value in _assignments(text, "--param").items():
-            params[name] = int(value) if name == "substeps" and value.is_integer() else value
+            given[name] = int(value) if name == "substeps" and value.is_integer() else value
+    if ":" in args.system:
+        target = _resolve_import(args.system)
+        # Defaults (a dataset's dt) fill a class's fields; an instance keeps its own.
+        fields = {f.name for f in dataclasses.fields(target)} if isinstance(target, type) else ()
+        base = {k: v for k, v in (defaults or {}).items() if k in fields}
+        return import_system(args.system, {**base, **given})
     try:
-        return systems.get(args.system, **params)
+        return systems.get(args.system, **{**(defaults or {}), **given})
     except ValueError as exc:
         raise UsageError(f"--param: {exc}") from None
 

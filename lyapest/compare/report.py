@@ -131,6 +131,27 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
     return None
 
 
+def _robot_rows(c: dict) -> list[list[str]]:
+    """The coverage table's physical rows (energy, distance to upright); none for a non-robot."""
+    if c["energy_ratio"] is None:
+        return []
+    return [
+        [
+            "E / E(upright): median, 90%, 99%, max",
+            ", ".join(_g(c["energy_ratio"][k], 3) for k in ("p50", "p90", "p99", "max")),
+        ],
+        ["fraction with E ≥ 0.9 E(upright)", _g(c["fraction_above_upright_energy"], 3)],
+        [
+            "distance to upright (rad): min, 1%, median",
+            ", ".join(_g(c["distance_to_upright"][k], 3) for k in ("min", "p1", "p50")),
+        ],
+        [
+            f"fraction within {c['upright_tolerance']} rad of upright",
+            _g(c["fraction_near_upright"], 3),
+        ],
+    ]
+
+
 def _blocks(result: Comparison, command: str | None) -> list[tuple]:
     """The report as a list of blocks, rendered to Markdown and to HTML."""
     m = result.metrics
@@ -142,14 +163,20 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
     if command:
         b.append(("p", "Regenerate this report with:"))
         b.append(("pre", command))
+    par = m["parameters"]
+    how = [type(result.estimator).__name__ if result.estimator is not None else "SampleLyapunov"]
+    if par["n_neighbors"] is not None:
+        how.append(f"{par['n_neighbors']} neighbours")
+    if par["order"] is not None:
+        how.append(f"order {par['order']}")
+    unit = result.planes[0].model.unit
     b.append(
         (
             "p",
             f"Truncated Lyapunov spectra estimated from recorded data only "
-            f"(`SampleLyapunov`, {m['parameters']['n_neighbors']} neighbours, order "
-            f"{m['parameters']['order']}) against the exact ones from the model, at "
-            f"held-out states (horizon {m['held_out']['horizon_seconds']:g} s) and over "
-            f"landscape grids (horizon {m['parameters']['landscape_horizon_seconds']:g} s).",
+            f"(`{how[0]}`{''.join(', ' + h for h in how[1:])}) against the exact ones from the "
+            f"model, at held-out states (horizon {m['held_out']['horizon_seconds']:g} s) and "
+            f"over landscape grids (horizon {par['landscape_horizon_seconds']:g} s).",
         )
     )
 
@@ -187,19 +214,7 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
                     f"{ds['n_train_episodes']:,} ({ds['n_train_transitions']:,} transitions) / "
                     f"{ds['n_test_episodes']:,}",
                 ],
-                [
-                    "E / E(upright): median, 90%, 99%, max",
-                    ", ".join(_g(c["energy_ratio"][k], 3) for k in ("p50", "p90", "p99", "max")),
-                ],
-                ["fraction with E ≥ 0.9 E(upright)", _g(c["fraction_above_upright_energy"], 3)],
-                [
-                    "distance to upright (rad): min, 1%, median",
-                    ", ".join(_g(c["distance_to_upright"][k], 3) for k in ("min", "p1", "p50")),
-                ],
-                [
-                    f"fraction within {c['upright_tolerance']} rad of upright",
-                    _g(c["fraction_near_upright"], 3),
-                ],
+                *_robot_rows(c),
                 ["held-out states covered", _g(c["held_out_covered_fraction"], 3)],
                 [
                     "landscape cells covered",
@@ -211,7 +226,15 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
         )
     )
     b.append(("p", f"Coverage: {c['definition']}; that distance is {_g(c['radius_scaled'], 3)}."))
-    b.append(("img", _FIGURES["coverage"], "energy, distance to upright and recorded states"))
+    b.append(
+        (
+            "img",
+            _FIGURES["coverage"],
+            "energy, distance to upright and recorded states"
+            if c["energy_ratio"] is not None
+            else "recorded states",
+        )
+    )
 
     h = m["held_out"]
     b.append(("h2", "Held-out states"))
@@ -244,17 +267,23 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
     b.append(
         (
             "table",
-            ["(covered, nat/s)", "model mean", "MAE", "median AE", "bias", "relative error"],
+            [f"(covered, {unit})", "model mean", "MAE", "median AE", "bias", "relative error"],
             rows,
         )
     )
     b.append(("img", _FIGURES["scatter"], "sample against model SuPLE at held-out states"))
 
     b.append(("h2", "Landscapes"))
+    through = (
+        "upright (the other coordinates at upright)"
+        if system.upright is not None
+        else f"the base state {_state(names, result.planes[0].model.base_state)} (the other "
+        "coordinates held there)"
+    )
     b.append(
         (
             "p",
-            "SuPLE over grids through upright (the other coordinates at upright); the "
+            f"SuPLE over grids through {through}; the "
             "maxima are compared over the covered cells (the region where both can be "
             "trusted to describe the same thing) and over the whole grid.",
         )
@@ -331,7 +360,7 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
             f"{_g(r['spearman_error_vs_coverage_ratio'], 3)} "
             "between |SuPLE error| and the coverage ratio, "
             f"{_g(r['spearman_error_vs_relative_residual'], 3)} with the relative fit residual; "
-            f"mean |SuPLE error| {_g(r['suple_mae_reliable'])} nat/s where reliable, "
+            f"mean |SuPLE error| {_g(r['suple_mae_reliable'])} {unit} where reliable, "
             f"{_g(r['suple_mae_unreliable'])} where flagged.",
         )
     )

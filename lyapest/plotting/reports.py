@@ -32,6 +32,11 @@ FIGURES = {
 }
 
 
+def _num(value, spec: str) -> str:
+    """A number for a title; n/a where the metrics hold None (NaN in JSON)."""
+    return "n/a" if value is None else format(value, spec)
+
+
 def _png(fig) -> bytes:
     import io
 
@@ -142,9 +147,19 @@ def _figure_landscapes(result: Comparison) -> bytes:
 def _figure_coverage(result: Comparison) -> bytes:
     from matplotlib.figure import Figure
 
-    system = result.system
-    fig = Figure(figsize=(15.0, 4.3), layout="constrained")
-    ax_e, ax_d, ax_p = fig.subplots(1, 3)
+    if result.train_energy_ratio is None:  # not a robot: the recorded states only
+        fig = Figure(figsize=(5.6, 4.3), layout="constrained")
+        ax_p = fig.subplots(1, 1)
+    else:
+        fig = Figure(figsize=(15.0, 4.3), layout="constrained")
+        ax_e, ax_d, ax_p = fig.subplots(1, 3)
+        _energy_and_distance(ax_e, ax_d, result)
+    _recorded_states(ax_p, result)
+    return _png(fig)
+
+
+def _energy_and_distance(ax_e, ax_d, result: Comparison) -> None:
+    """Histograms of a robot's recorded energy ratio and distance to upright."""
     e = result.train_energy_ratio
     ax_e.hist(np.clip(e, 0, None), bins=80, color="C0")
     ax_e.axvline(1.0, color="red", linestyle="--", label="upright energy")
@@ -161,6 +176,11 @@ def _figure_coverage(result: Comparison) -> bytes:
     ax_d.set_yscale("log")
     ax_d.legend(fontsize="small")
     ax_d.set_title("distance to upright", fontsize="medium")
+
+
+def _recorded_states(ax_p, result: Comparison) -> None:
+    """Recorded states over the first plane, with the edge of its covered cells."""
+    system = result.system
     pc = result.planes[0]
     plane = pc.model
     i, j = plane.dims
@@ -173,7 +193,7 @@ def _figure_coverage(result: Comparison) -> bytes:
     h, xe, ye = np.histogram2d(xs, ys, bins=(x.size, y.size), range=((x[0], x[-1]), (y[0], y[-1])))
     with np.errstate(divide="ignore"):
         img = ax_p.pcolormesh(xe, ye, np.log10(h.T), cmap="Blues", rasterized=True)
-    fig.colorbar(img, ax=ax_p, label="log10 recorded states per cell")
+    ax_p.figure.colorbar(img, ax=ax_p, label="log10 recorded states per cell")
     if pc.covered.any():
         ax_p.contour(x, y, pc.covered.T.astype(float), levels=[0.5], colors="red", linewidths=1.2)
     ax_p.set_xlim(x[0], x[-1])
@@ -192,8 +212,9 @@ def _figure_coverage(result: Comparison) -> bytes:
         + f"\n{note}",
         fontsize="small",
     )
-    ax_p.plot(*system.upright[[i, j]], marker="o", mfc="none", mec="black", ms=12, ls="none")
-    return _png(fig)
+    # The base state of the planes: upright for a robot.
+    base = np.asarray(plane.base_state)[[i, j]]
+    ax_p.plot(*base, marker="o", mfc="none", mec="black", ms=12, ls="none")
 
 
 def _figure_scatter(result: Comparison) -> bytes:
@@ -204,7 +225,10 @@ def _figure_scatter(result: Comparison) -> bytes:
     m, s = suple(result.held_out_model), suple(result.held_out_sample)
     cov = result.held_out_covered
     e = result.held_out_energy_ratio
-    pts = ax.scatter(m[cov], s[cov], c=e[cov], s=8, cmap="plasma", label="covered")
+    if e is None:  # not a robot: no energy to colour by
+        pts = ax.scatter(m[cov], s[cov], s=8, color="C0", label="covered")
+    else:
+        pts = ax.scatter(m[cov], s[cov], c=e[cov], s=8, cmap="plasma", label="covered")
     ax.scatter(m[~cov], s[~cov], s=14, marker="x", color="0.55", label="not covered")
     lo = float(min(m.min(), np.percentile(s, 0.5)))
     hi = float(max(m.max(), np.percentile(s, 99.5)))
@@ -217,11 +241,12 @@ def _figure_scatter(result: Comparison) -> bytes:
     rho = result.metrics["held_out"]["suple_spearman"]
     ax.set_title(
         f"held-out states, horizon {result.metrics['held_out']['horizon_seconds']:g} s: "
-        f"Spearman {rho:.4f} (covered)",
+        f"Spearman {_num(rho, '.4f')} (covered)",
         fontsize="medium",
     )
     ax.legend(fontsize="small", loc="upper left")
-    fig.colorbar(pts, ax=ax, label="E / E(upright)")
+    if e is not None:
+        fig.colorbar(pts, ax=ax, label="E / E(upright)")
     err = np.abs(s - m)
     # A diverging prediction can reach huge ratios; clip so that the bulk stays readable.
     ratio = np.clip(result.held_out_diagnostics["coverage_ratio"], 0.05, 100.0)
@@ -234,7 +259,8 @@ def _figure_scatter(result: Comparison) -> bytes:
     ax_r.set_ylabel(f"|SuPLE error| ({unit})")
     rel = result.metrics["reliability"]["spearman_error_vs_coverage_ratio"]
     ax_r.set_title(
-        f"error against the reliability diagnostic (Spearman {rel:.2f})", fontsize="medium"
+        f"error against the reliability diagnostic (Spearman {_num(rel, '.2f')})",
+        fontsize="medium",
     )
     ax_r.legend(fontsize="small")
     return _png(fig)
@@ -363,7 +389,9 @@ def render_figures(result: Comparison) -> dict[str, bytes]:
             m["neighbor_curve"],
             "n_neighbors",
             "neighbours per local fit",
-            f"Error against neighbour count (fit dimension {m['parameters']['fit_dimension']})",
+            f"Error against neighbour count (fit dimension {m['parameters']['fit_dimension']})"
+            if m["neighbor_curve"]
+            else "Error against neighbour count: the estimator has no neighbourhood size",
             False,
         ),
         FIGURES["reliability"]: _figure_reliability(result),
