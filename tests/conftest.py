@@ -1,3 +1,8 @@
+import os
+import shutil
+import subprocess
+import tempfile
+
 import numpy as np
 import pytest
 
@@ -31,3 +36,58 @@ def random_actions(system, rng, batch=16):
 @pytest.fixture(params=[n for n in systems.available() if not n.startswith("linear")])
 def named_system(request):
     return systems.get(request.param)
+
+
+@pytest.fixture
+def render_html():
+    """``render(path) -> dom``: a page rendered in headless Chromium, with no console error.
+
+    Skips where Chromium is not installed, fails there on CI (which must run it).
+    """
+    browser = next(
+        (
+            shutil.which(n)
+            for n in ("chromium", "chromium-browser", "google-chrome")
+            if shutil.which(n)
+        ),
+        None,
+    )
+    if browser is None:
+        if os.environ.get("CI"):
+            pytest.fail(
+                "chromium is missing: apt-get install -y chromium (the CI must run this test)"
+            )
+        pytest.skip("chromium is not installed (apt-get install -y chromium)")
+
+    def render(path) -> str:
+        with tempfile.TemporaryDirectory() as profile:
+            proc = subprocess.run(
+                [
+                    browser,
+                    "--headless",
+                    "--no-sandbox",
+                    "--disable-gpu",
+                    "--disable-quic",
+                    "--no-first-run",
+                    "--disable-background-networking",
+                    "--disable-component-update",
+                    "--disable-sync",
+                    "--enable-logging=stderr",
+                    "--v=0",
+                    f"--user-data-dir={profile}",
+                    "--virtual-time-budget=10000",
+                    "--dump-dom",
+                    path.resolve().as_uri(),
+                ],
+                capture_output=True,
+                text=True,
+                timeout=120,
+            )
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        console = [
+            line for line in proc.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line
+        ]
+        assert not console, console
+        return proc.stdout
+
+    return render

@@ -4,10 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
-import shutil
-import subprocess
-import tempfile
 
 import numpy as np
 import pytest
@@ -197,8 +193,11 @@ def test_bad_inputs_are_refused(small):
         compare(cart, small)
     with pytest.raises(ValueError, match="recorded every 0.1 s.*dt=0.05"):
         compare(systems.get("pendulum", dt=0.05), small)
-    with pytest.raises(ValueError, match="robots"):
+    # Any system is accepted, but it must be the one recorded, with two coordinates or more.
+    with pytest.raises(ValueError, match=r"2 state and 1 action.*lorenz has 3"):
         compare(systems.get("lorenz"), small)
+    with pytest.raises(ValueError, match="needs at least two"):
+        compare(systems.get("logistic"), small)
     flat = TrajectoryDataset(small.states, small.actions, dt=0.1, episode_ids=small.episode_ids)
     with pytest.raises(ValueError, match="periodic coordinates"):
         compare(PEND, flat)
@@ -268,7 +267,7 @@ def test_cli_writes_a_report(small, tmp_path, capsys):
     ("args", "code", "message"),
     [
         (["--system", "pendula"], 2, "unknown system 'pendula'"),
-        (["--system", "lorenz"], 2, "compare supports pendulum"),
+        (["--system", "lorenz"], 2, "lorenz has no built-in recording; give a .npz"),
         (["--system", "pendulum", "--dataset", "cartpole-rest"], 2, "recording of cartpole"),
         (["--system", "pendulum", "--dataset", "nowhere.npz"], 1, "no such file"),
         (["--system", "pendulum", "--sizes", "1/0"], 2, "--sizes"),
@@ -341,47 +340,8 @@ def test_cli_wrong_dimension_and_corrupt_file_leave_nothing(small, tmp_path, cap
 
 
 # -- the HTML renders in a headless browser ----------------------------------------------------
-def _chromium() -> str:
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    if os.environ.get("CI"):
-        pytest.fail("chromium is missing: apt-get install -y chromium (the CI must run this test)")
-    pytest.skip("chromium is not installed (apt-get install -y chromium)")
-
-
-def test_report_html_renders_without_errors(report_dir):
-    browser = _chromium()
-    with tempfile.TemporaryDirectory() as profile:
-        proc = subprocess.run(
-            [
-                browser,
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--disable-quic",
-                "--no-first-run",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                "--enable-logging=stderr",
-                "--v=0",
-                f"--user-data-dir={profile}",
-                "--virtual-time-budget=10000",
-                "--dump-dom",
-                (report_dir / "report.html").resolve().as_uri(),
-            ],
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    dom = proc.stdout
+def test_report_html_renders_without_errors(report_dir, render_html):
+    dom = render_html(report_dir / "report.html")
     # The page's own script counts the images that decoded.
     assert f"images decoded: {len(FIGURES)} of {len(FIGURES)}" in dom, dom[-500:]
     assert "<h1>Model against sample: pendulum, tiny-pendulum</h1>" in dom
-    console = [
-        line for line in proc.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line
-    ]
-    assert not console, console

@@ -89,13 +89,28 @@ def _resolve_import(spec: str):
     target = module
     for part in attr.split("."):
         if not hasattr(target, part):
-            public = sorted(n for n in dir(module) if not n.startswith("_"))
+            found = _candidates(module)
             raise UsageError(
                 f"--system {spec!r}: module {module_name!r} has no attribute {attr!r} "
-                f"(it defines: {', '.join(public) or 'nothing public'})"
+                f"(systems and factories it defines: {', '.join(found) or 'none'})"
             )
         target = getattr(target, part)
     return target
+
+
+def _candidates(module) -> list[str]:
+    """Names in a module that could be a system: System classes and instances, its functions."""
+    out = []
+    for name, value in vars(module).items():
+        if name.startswith("_"):
+            continue
+        is_class = isinstance(value, type) and issubclass(value, System) and value is not System
+        own_function = callable(value) and getattr(value, "__module__", None) == module.__name__
+        if isinstance(value, System) or is_class and value.__module__ == module.__name__:
+            out.append(name)
+        elif own_function and not isinstance(value, type):
+            out.append(name)
+    return sorted(out)
 
 
 def import_system(spec: str, params: dict | None = None) -> System:
@@ -132,7 +147,7 @@ def import_system(spec: str, params: dict | None = None) -> System:
             ) from None
     if not isinstance(target, System):
         raise UsageError(
-            f"{label}: {attr} is a {type(target).__name__}, not a system; name a "
+            f"{label}: {attr} is of type {type(target).__name__}, not a system; name a "
             "lyapest.systems.System subclass, an instance of one, or a zero-argument function "
             "that returns one"
         )
@@ -222,8 +237,11 @@ def _make_system(args: argparse.Namespace, defaults: dict | None = None) -> Syst
         fields = {f.name for f in dataclasses.fields(target)} if isinstance(target, type) else ()
         base = {k: v for k, v in (defaults or {}).items() if k in fields}
         return import_system(args.system, {**base, **given})
+    # Defaults only for the fields the class has (a map has no substeps).
+    fields = {f.name for f in dataclasses.fields(systems.get(args.system))}
+    base = {k: v for k, v in (defaults or {}).items() if k in fields}
     try:
-        return systems.get(args.system, **{**(defaults or {}), **given})
+        return systems.get(args.system, **{**base, **given})
     except ValueError as exc:
         raise UsageError(f"--param: {exc}") from None
 

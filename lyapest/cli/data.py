@@ -139,21 +139,21 @@ def _add_compare(subparsers) -> None:
         "compare",
         help="spectra from data against the model's, with a report",
         description=(
-            "Fit SampleLyapunov on a recorded dataset of a robot (pendulum, cartpole, "
-            "double_pendulum) and compare its truncated spectra with the exact, model-based "
-            "ones at held-out recorded states and over landscape grids. Writes metrics.json, "
-            "report.md, a self-contained report.html and PNG figures into DIR."
+            "Fit SampleLyapunov on a recorded dataset of a system (a built-in one, or your "
+            "own by import path package.module:name) and compare its truncated spectra with "
+            "the exact, model-based ones at held-out recorded states and over landscape "
+            "grids. Writes metrics.json, report.md, a self-contained report.html and PNG "
+            "figures into DIR. Ranges, planes and horizons the system's facts do not give "
+            "come from the data (its extent) and the held-out horizon."
         ),
     )
-    from lyapest.compare import robot_names
-
-    _add_system_arguments(parser, robot_names())
+    _add_system_arguments(parser)
     parser.add_argument(
         "--dataset",
         default=None,
         metavar="PATH|NAME",
         help="a .npz/.csv dataset, or a built-in one such as pendulum-random "
-        "(datasets/README.md; default: SYSTEM-rest)",
+        "(datasets/README.md; default for the robots: SYSTEM-rest)",
     )
     parser.add_argument(
         "--horizon",
@@ -243,15 +243,22 @@ def _run_compare(args: argparse.Namespace) -> int:
     from lyapest import datasets as builtin
     from lyapest.compare import compare, robot_names, write_report
 
-    robots = robot_names()
-    if args.system not in robots:
-        raise UsageError(f"--system: compare supports {', '.join(robots)}, not {args.system!r}")
     sizes = _fractions(args.sizes, "--sizes")
     factors = _fractions(args.neighbor_factors, "--neighbor-factors")
     if sizes is not None and any(v > 1 for v in sizes):
         raise UsageError(f"--sizes: fractions must be at most 1, got {args.sizes!r}")
+    imported = ":" in args.system
+    if imported and args.dataset is None:
+        raise UsageError(
+            f"--dataset: give the recording to compare with {args.system} (a .npz or .csv "
+            "file); only the built-in robots have a default dataset"
+        )
+    if args.dataset is None and args.system not in robot_names():
+        raise UsageError(
+            f"--dataset: {args.system} has no built-in recording; give a .npz or .csv file"
+        )
     spec = args.dataset or f"{args.system}-rest"
-    ds, info, kind = _load_dataset(spec, "--dataset", args.system)
+    ds, info, kind = _load_dataset(spec, "--dataset", None if imported else args.system)
     info["content_sha256"] = builtin.content_digest(ds)
     system = _make_system(args, {"dt": ds.dt, "substeps": max(1, round(ds.dt / 0.01))})
     if args.out is None:

@@ -28,9 +28,16 @@ from lyapest.cli.arguments import (
     _with_defaults,
 )
 from lyapest.cli_support import UsageError
-from lyapest.grid import default_horizon, parse_grid, parse_number
+from lyapest.grid import (
+    data_ranges,
+    data_reference_state,
+    default_horizon,
+    parse_grid,
+    parse_number,
+)
 from lyapest.landscape import Landscape, _rate_unit, compute_landscape, pairwise_landscapes
 from lyapest.model import global_spectrum
+from lyapest.sample import SampleLyapunov
 
 #: Published spectra (natural log per unit time, per iteration for maps) of
 #: the benchmark systems at their default parameters: Lorenz (10, 28, 8/3),
@@ -237,7 +244,12 @@ def _default_chunk_size(n_states: int, workers: int) -> int:
 def _run_landscape(args: argparse.Namespace) -> int:
     system = _make_system(args)
     check_writable(args.out, folder=True)
-    base_state = system.reference_state
+    dataset = None if args.dataset is None else _matching_dataset(args, system)
+    # On data, ranges and the base state the system's facts do not give come from the data.
+    base_state = (
+        system.reference_state if dataset is None else data_reference_state(system, dataset.states)
+    )
+    ranges = None if dataset is None else data_ranges(system, dataset.states)
     at = _assignments(args.at, "--at")
     for name, value in at.items():
         if name not in system.state_names:
@@ -247,7 +259,7 @@ def _run_landscape(args: argparse.Namespace) -> int:
             )
         base_state[system.state_names.index(name)] = value
     try:
-        grid = parse_grid(args.grid, system, base_state=base_state)
+        grid = parse_grid(args.grid, system, base_state=base_state, ranges=ranges)
     except ValueError as exc:
         raise UsageError(f"--grid: {exc}") from None
     try:
@@ -266,7 +278,9 @@ def _run_landscape(args: argparse.Namespace) -> int:
     if args.dataset is None:
         options["base"] = args.base
     else:
-        options["spectra"] = _fitted_sample(args, system, horizon)
+        # Grid states far from the data give degenerate fits by design: counted, not warned.
+        estimator = SampleLyapunov(horizon=horizon, base=args.base, on_degenerate="ignore")
+        options["spectra"] = estimator.fit(dataset)
 
     start = time.perf_counter()
     executor = _process_pool(args.workers)
@@ -294,19 +308,16 @@ def _run_landscape(args: argparse.Namespace) -> int:
     return 0
 
 
-def _fitted_sample(args: argparse.Namespace, system, horizon: int):
-    """SampleLyapunov fitted to ``--dataset``, the estimator of a landscape from data."""
+def _matching_dataset(args: argparse.Namespace, system):
+    """``--dataset``, checked to be a recording of the system."""
     from lyapest.dataset import check_matches
-    from lyapest.sample import SampleLyapunov
 
     dataset, _, _ = _load_dataset(args.dataset, "--dataset", system.name)
     try:
         check_matches(system, dataset)
     except ValueError as exc:
         raise UsageError(f"--dataset: {exc}") from None
-    # Grid states far from the data give degenerate fits by design: counted, not warned.
-    estimator = SampleLyapunov(horizon=horizon, base=args.base, on_degenerate="ignore")
-    return estimator.fit(dataset)
+    return dataset
 
 
 def _report_peaks(lands: Sequence[Landscape]) -> None:

@@ -284,7 +284,9 @@ def _figure_curve(rows: list[dict], x_key: str, x_label: str, title: str, log_x:
                 marker=".",
                 label=f"$\\lambda_{{{k + 1}}}$ mean abs. error",
             )
-        ax.set_yscale("log")
+        errors = [v for r in rows for v in (r["suple_mae"], *r["exponent_mae"])]
+        if any(v is not None and v > 0 for v in errors):  # an exact estimator has none
+            ax.set_yscale("log")
         # 1 - rho on a log axis: values near 1 stay readable, and "falls" means better.
         gap = [max(1.0 - r["suple_spearman"], 1e-9) for r in rows]
         ax_r.plot(xs, gap, "o-", color="C3")
@@ -297,7 +299,11 @@ def _figure_curve(rows: list[dict], x_key: str, x_label: str, title: str, log_x:
                 a.xaxis.set_minor_formatter(NullFormatter())  # labelled minor ticks collide
     ax.set_xlabel(x_label)
     ax.set_ylabel("error (nat/s)")
-    ax.legend(fontsize="x-small")
+    if rows:
+        ax.legend(fontsize="x-small")
+    else:
+        for a in (ax, ax_r):
+            a.text(0.5, 0.5, "not measured", ha="center", va="center", transform=a.transAxes)
     ax.grid(alpha=0.3, which="both")
     ax_r.set_xlabel(x_label)
     ax_r.set_ylabel("1 - SuPLE Spearman, sample vs model")
