@@ -7,6 +7,7 @@ Usage::
     lyapest landscape --system pendulum --dataset pendulum-random --out DIR
     lyapest estimate pendulum-rest
     lyapest compare --system pendulum --dataset pendulum-random --out DIR
+    lyapest compare --system mysim.models:MyRobot --dataset my_robot.npz --horizon 10 --out DIR
 
 Errors in the input (an unknown system, a horizon that is not positive, a
 grid spec that does not parse, ...) print one line, ``lyapest: error: ...``,

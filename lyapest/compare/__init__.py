@@ -1,10 +1,14 @@
 r"""Model against sample: how far spectra estimated from data are from the exact ones.
 
-:func:`compare` fits :class:`~lyapest.SampleLyapunov` to a recorded dataset of
-a robot (a system with an upright state and an energy, :func:`is_robot`:
-the pendulum, the cart-pole, the double pendulum) and sets its truncated spectra beside the exact,
-model-based ones (:func:`lyapest.model_spectrum`), at held-out recorded states
-and over landscape grids; :func:`write_report` turns the result into
+:func:`compare` fits an estimator (:class:`~lyapest.SampleLyapunov` by
+default, or any unfitted :class:`~lyapest.estimator.SpectrumEstimator`,
+cloned for every fit) to a recorded dataset of any system and sets its
+truncated spectra beside the exact, model-based ones
+(:func:`lyapest.model_spectrum`), at held-out recorded states and over
+landscape grids. For a robot (an upright state and an energy,
+:func:`is_robot`: the pendulum, the cart-pole, the double pendulum) the
+report adds energy and distance to upright; for other systems the ranges,
+base state and horizon its facts leave open come from the data; :func:`write_report` turns the result into
 ``metrics.json``, ``report.md``, a self-contained ``report.html`` and PNG
 figures. ``lyapest compare`` is the command line of both.
 
