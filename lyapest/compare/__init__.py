@@ -8,9 +8,10 @@ truncated spectra beside the exact, model-based ones
 landscape grids. For a robot (an upright state and an energy,
 :func:`is_robot`: the pendulum, the cart-pole, the double pendulum) the
 report adds energy and distance to upright; for other systems the ranges,
-base state and horizon its facts leave open come from the data; :func:`write_report` turns the result into
-``metrics.json``, ``report.md``, a self-contained ``report.html`` and PNG
-figures. ``lyapest compare`` is the command line of both.
+base state and horizon its facts leave open come from the data.
+:func:`write_report` turns the result into ``metrics.json``, ``report.md``,
+a self-contained ``report.html`` and PNG figures. ``lyapest compare`` is the
+command line of both.
 
 The package's modules, one concern each: :mod:`~lyapest.compare.coverage`
 (where the data are), :mod:`~lyapest.compare.metrics` (errors, maxima,
