@@ -255,12 +255,14 @@ def test_landscape_says_when_it_replaces_earlier_outputs(tmp_path, capsys):
     assert len(wrote) == 3 and all(ln.endswith("(replaced an earlier one)") for ln in wrote)
 
 
-def test_compare_help_lists_only_the_systems_it_accepts(capsys):
+def test_compare_help_lists_the_systems_it_accepts(capsys):
     import re
 
-    from lyapest.compare import robot_names
+    from lyapest import systems
 
     assert main(["compare", "--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())  # argparse wraps long help lines
-    listed = re.search(r"--system NAME one of: (.*?) --param", text).group(1)
-    assert listed.split(", ") == list(robot_names())
+    # Every registered system, and a system of one's own by import path.
+    match = re.search(r"--system NAME\|MODULE:NAME one of: (.*?); or your own system", text)
+    assert match.group(1).split(", ") == systems.available()
+    assert "import path package.module:name" in text
