@@ -97,10 +97,10 @@ def test_model_spectrum_at_upright_is_the_linearised_flow(toy):
 
 def test_landscape_peaks_at_upright(toy):
     system = toy.make_system()
-    # phi spans one period around upright by itself; phi_dot's range and the
-    # horizon are given because lyapest.landscape still reads its name-keyed
-    # defaults on this branch (facts.ranges / facts.horizon_seconds hold the same).
-    land = compute_landscape(system, "phi=21,phi_dot=-8:8:21", horizon=4)
+    # The grid and horizon come from the system's facts: phi spans one period around
+    # upright, phi_dot its range (-8, 8); 0.4 s is 4 steps of dt = 0.1.
+    land = compute_landscape(system, 21)
+    assert land.horizon == 4 and (land.axes[1][0], land.axes[1][-1]) == (-8.0, 8.0)
     state, value = land.peak()
     np.testing.assert_allclose(state, system.upright, atol=1e-12)
     assert value == pytest.approx(suple(model_spectrum(system, system.upright, 4)), rel=1e-9)
