@@ -14,7 +14,7 @@ import numpy as np
 
 from lyapest.compare.comparison import Comparison
 from lyapest.plotting.reports import FIGURES as _FIGURES
-from lyapest.plotting.reports import render_figures
+from lyapest.plotting.reports import render_figures, span
 
 __all__ = ["render_markdown", "render_html", "write_report"]
 
@@ -42,7 +42,7 @@ def _state(names: Sequence[str], state) -> str:
     return "(" + ", ".join(f"{n}={v:.3g}" for n, v in zip(names, state, strict=True)) + ")"
 
 
-def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
+def _explain(metrics: dict, target: dict, names: Sequence[str], system, unit: str) -> str | None:
     """Why a target was missed, in numbers from the metrics; None when it was met."""
     if target["passed"] is not False:
         return None
@@ -60,7 +60,7 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
         rel = metrics["reliability"]
         return (
             f"Missed by {_g(target['threshold'] - target['value'], 3)}: the SuPLE median "
-            f"absolute error is {_g(cov['median_ae'])} nat/s but the mean {_g(cov['mae'])}: a "
+            f"absolute error is {_g(cov['median_ae'])} {unit} but the mean {_g(cov['mae'])}: a "
             f"few states with large errors; {_g(100 * rel['unreliable_fraction_held_out'], 3)}% "
             f"of the held-out states are flagged unreliable (mean error there "
             f"{_g(rel['suple_mae_unreliable'])} against {_g(rel['suple_mae_reliable'])} "
@@ -81,7 +81,7 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
             if flat
             else f"the model's SuPLE there is {_g(100 * c['model_shortfall'], 2)}% below its "
             f"maximum, so the data overestimate it there (sample {_g(c['sample_max'])} against "
-            f"model {_g(c['model_at_sample_argmax'])} nat/s; coverage ratio along the horizon "
+            f"model {_g(c['model_at_sample_argmax'])} {unit}; coverage ratio along the horizon "
             f"{_g(c['sample_argmax_coverage_ratio'], 3)}"
             + (", flagged unreliable)" if c["sample_argmax_unreliable"] else ")")
         )
@@ -90,10 +90,10 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
         if sep.get("seconds_to_threshold") is not None:
             drift = (
                 f" From the model's maximum the data's predicted path leaves the model's "
-                f"after {_g(sep['seconds_to_threshold'], 2)} s (angle difference over "
+                f"after {span(sep['seconds_to_threshold'], system, 2)} (angle difference over "
                 f"{sep['threshold']} rad, {_g(sep['final_angle_difference'], 2)} rad at the "
                 f"end of the horizon): there the sample SuPLE is {_g(c['sample_at_model_argmax'])}"
-                f" against the model's {_g(c['model_max'])} nat/s."
+                f" against the model's {_g(c['model_max'])} {unit}."
             )
         nearest = (
             f" (the nearest of its {c['model_argmax_ties']} tied maxima)"
@@ -119,8 +119,8 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
         if dm is not None and dm <= target["threshold"] and sep.get("seconds_to_threshold"):
             drift = (
                 f" At the model's maximum the data's predicted path leaves the model's after "
-                f"{_g(sep['seconds_to_threshold'], 2)} s, so the sample SuPLE there "
-                f"({_g(region['sample_at_model_argmax'])} nat/s) falls below the model's "
+                f"{span(sep['seconds_to_threshold'], system, 2)}, so the sample SuPLE there "
+                f"({_g(region['sample_at_model_argmax'])} {unit}) falls below the model's "
                 f"({_g(region['model_max'])}) and a point farther out wins."
             )
         return (
@@ -170,13 +170,14 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
     if par["order"] is not None:
         how.append(f"order {par['order']}")
     unit = result.planes[0].model.unit
+    held_span = span(m["held_out"]["horizon_seconds"], system)
     b.append(
         (
             "p",
             f"Truncated Lyapunov spectra estimated from recorded data only "
             f"(`{how[0]}`{''.join(', ' + h for h in how[1:])}) against the exact ones from the "
-            f"model, at held-out states (horizon {m['held_out']['horizon_seconds']:g} s) and "
-            f"over landscape grids (horizon {par['landscape_horizon_seconds']:g} s).",
+            f"model, at held-out states (horizon {held_span}) and over landscape grids "
+            f"(horizon {span(par['landscape_horizon_seconds'], system)}).",
         )
     )
 
@@ -186,7 +187,7 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
     for t in m["targets"]:
         met = "n/a" if t["passed"] is None else ("met" if t["passed"] else "**missed**")
         rows.append([t["description"], _g(t["value"]), met])
-        why = _explain(m, t, names)
+        why = _explain(m, t, names, system, unit)
         if why:
             notes.append(f"{t['id']}: {why}")
         elif t.get("note"):
@@ -242,7 +243,9 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
         (
             "p",
             f"{h['n_states']:,} states from the held-out episodes, {h['n_covered']:,} of them "
-            f"covered; spectra over {h['horizon_steps']} steps ({h['horizon_seconds']:g} s) at "
+            f"covered; spectra over {h['horizon_steps']} steps"
+            + (f" ({h['horizon_seconds']:g} s)" if system.is_flow else "")
+            + " at "
             f"zero action. SuPLE Spearman {_g(h['covered']['suple_spearman'])} on the covered "
             f"states ({_g(h['all']['suple_spearman'])} on all), MaxLE Spearman "
             f"{_g(h['covered']['maxle_spearman'])}.",

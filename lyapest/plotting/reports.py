@@ -20,7 +20,7 @@ from lyapest.systems.base import System
 if TYPE_CHECKING:
     from lyapest.compare import Comparison
 
-__all__ = ["FIGURES", "render_figures"]
+__all__ = ["FIGURES", "render_figures", "span"]
 
 FIGURES = {
     "landscapes": "landscapes.png",
@@ -30,6 +30,14 @@ FIGURES = {
     "neighbors": "neighbors.png",
     "reliability": "reliability.png",
 }
+
+
+def span(seconds: float, system: System, digits: int | None = None) -> str:
+    """A duration: a flow's seconds, or a map's steps (whose "seconds" count steps of dt)."""
+    if not system.is_flow:
+        steps = round(seconds / system.dt)
+        return f"{steps} step" + ("" if steps == 1 else "s")
+    return f"{seconds:g} s" if digits is None else f"{seconds:.{digits}g} s"
 
 
 def _num(value, spec: str) -> str:
@@ -137,8 +145,8 @@ def _figure_landscapes(result: Comparison) -> bytes:
     first = planes[0].model
     fig.suptitle(
         f"{result.system.name}: SuPLE from the model (left) and from data (right), horizon "
-        f"{first.horizon_seconds:g} s\ngrey veil: outside the data's coverage (black line: "
-        "its edge)",
+        f"{span(first.horizon_seconds, result.system)}\ngrey veil: outside the data's "
+        "coverage (black line: its edge)",
         fontsize="medium",
     )
     return _png(fig)
@@ -240,7 +248,8 @@ def _figure_scatter(result: Comparison) -> bytes:
     ax.set_ylabel(f"SuPLE from data ({unit})")
     rho = result.metrics["held_out"]["suple_spearman"]
     ax.set_title(
-        f"held-out states, horizon {result.metrics['held_out']['horizon_seconds']:g} s: "
+        f"held-out states, horizon "
+        f"{span(result.metrics['held_out']['horizon_seconds'], result.system)}: "
         f"Spearman {_num(rho, '.4f')} (covered)",
         fontsize="medium",
     )
