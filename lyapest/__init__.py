@@ -9,7 +9,8 @@ The layers, bottom up (see ``docs/architecture.md``):
 * :mod:`lyapest.spectrum`: the one engine, Jacobians to exponents;
 * :mod:`lyapest.model`: model-based truncated and global spectra;
 * :mod:`lyapest.dataset`, :mod:`lyapest.local_maps`, :mod:`lyapest.sample`:
-  spectra from recorded trajectories alone;
+  spectra from recorded trajectories alone; :mod:`lyapest.coordinate_checks`,
+  what their ``fit`` refuses (angles given as cosine and sine, undeclared periods);
 * :mod:`lyapest.embedding`, :mod:`lyapest.embedded_spectra`,
   :mod:`lyapest.classic`, :mod:`lyapest.smoothing`: scalar or noisy
   observations;
@@ -23,6 +24,7 @@ The layers, bottom up (see ``docs/architecture.md``):
 from lyapest import systems
 from lyapest.classic import max_lyapunov, rosenstein, wolf
 from lyapest.conventions import seconds_to_steps, wrap_periodic
+from lyapest.coordinate_checks import CoordinateError, CoordinateWarning
 from lyapest.dataset import TrajectoryDataset, Transitions
 from lyapest.datasets import load_builtin
 from lyapest.embedded_spectra import embedded_spectrum
@@ -67,6 +69,8 @@ __all__ = [
     "SampleLyapunov",
     "AlongSpectra",
     "SampleGlobalSpectrum",
+    "CoordinateError",
+    "CoordinateWarning",
     # scalar and noisy series
     "delay_embed",
     "embed_dataset",

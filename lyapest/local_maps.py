@@ -37,6 +37,7 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from lyapest.conventions import wrap_periodic
+from lyapest.coordinate_checks import CHECK_MODES, check_coordinates
 from lyapest.dataset import TrajectoryDataset
 from lyapest.lstsq import centred_lstsq, polynomial_features
 from lyapest.neighbours import GhostTree, to_box
@@ -100,6 +101,7 @@ PARAM_CHECKS = {
     "max_condition": partial(check_real, low=1.0, low_inclusive=False),
     "on_degenerate": partial(check_option, options=("warn", "raise", "ignore")),
     "chunk_size": partial(check_int, low=1),
+    "check_coordinates": partial(check_option, options=CHECK_MODES),
 }
 
 
@@ -224,6 +226,14 @@ class LocalLinearMaps(BaseEstimator):
         (they are flagged in :class:`LocalFit` in every case).
     chunk_size : int, default=4096
         Queries processed together (memory ``~ chunk_size k p``).
+    check_coordinates : {"raise", "warn", "ignore"}, default="raise"
+        What :meth:`fit` does about state coordinates that give silently wrong
+        Jacobians (:mod:`lyapest.coordinate_checks`): pairs on the unit circle
+        (an angle given as its cosine and sine) and undeclared periodic
+        coordinates (values within a width of 2π or 360 that jump by about it).
+        ``"raise"``: :class:`~lyapest.coordinate_checks.CoordinateError`;
+        ``"warn"``: :class:`~lyapest.coordinate_checks.CoordinateWarning`;
+        ``"ignore"``: no check. The message shows the fix.
 
     Attributes
     ----------
@@ -272,6 +282,7 @@ class LocalLinearMaps(BaseEstimator):
         max_condition: float = 1e8,
         on_degenerate: str = "warn",
         chunk_size: int = 4096,
+        check_coordinates: str = "raise",
     ) -> None:
         self.n_neighbors = n_neighbors
         self.order = order
@@ -283,6 +294,7 @@ class LocalLinearMaps(BaseEstimator):
         self.max_condition = max_condition
         self.on_degenerate = on_degenerate
         self.chunk_size = chunk_size
+        self.check_coordinates = check_coordinates
 
     # -- fitting --------------------------------------------------------------
     def fit(self, dataset: TrajectoryDataset, y=None) -> LocalLinearMaps:
@@ -297,6 +309,12 @@ class LocalLinearMaps(BaseEstimator):
         Returns
         -------
         self
+
+        Raises
+        ------
+        CoordinateError
+            With ``check_coordinates="raise"``, for embedded angles or
+            undeclared periodic coordinates (the message shows the fix).
         """
         if not isinstance(dataset, TrajectoryDataset):
             raise ValueError(
@@ -304,6 +322,7 @@ class LocalLinearMaps(BaseEstimator):
                 "with TrajectoryDataset.from_arrays(states, actions, dt=...)"
             )
         validate_params(self.get_params(), self.param_checks)
+        check_coordinates(dataset, self.check_coordinates)
         n, m = dataset.state_dim, dataset.action_dim
         d = n + m
         p = n_coefficients(d, self.order)

@@ -64,6 +64,7 @@ _MAP_PARAMS = (
     "max_condition",
     "on_degenerate",
     "chunk_size",
+    "check_coordinates",
 )
 
 #: Parameter limits, declared once: the local maps' and the spectrum's own
@@ -293,6 +294,10 @@ class SampleLyapunov(BaseEstimator):
     on_degenerate : {"warn", "raise", "ignore"}, default="warn"
         See :class:`~lyapest.local_maps.LocalLinearMaps`.
     chunk_size : int, default=4096
+    check_coordinates : {"raise", "warn", "ignore"}, default="raise"
+        Checks at :meth:`fit` for embedded angles (a cosine–sine pair) and
+        undeclared periodic coordinates; see
+        :class:`~lyapest.local_maps.LocalLinearMaps`.
     base : float, optional
         Logarithm base of the exponents (``None``: natural log; 2: bits).
     n_bootstrap : int, default=1000
@@ -349,6 +354,7 @@ class SampleLyapunov(BaseEstimator):
         max_condition: float = 1e8,
         on_degenerate: str = "warn",
         chunk_size: int = 4096,
+        check_coordinates: str = "raise",
         base: float | None = None,
         n_bootstrap: int = 1000,
         confidence: float = 0.95,
@@ -367,6 +373,7 @@ class SampleLyapunov(BaseEstimator):
         self.max_condition = max_condition
         self.on_degenerate = on_degenerate
         self.chunk_size = chunk_size
+        self.check_coordinates = check_coordinates
         self.base = base
         self.n_bootstrap = n_bootstrap
         self.confidence = confidence
