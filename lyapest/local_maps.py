@@ -39,6 +39,7 @@ from sklearn.utils.validation import check_is_fitted
 from lyapest.conventions import wrap_periodic
 from lyapest.coordinate_checks import CHECK_MODES, check_coordinates
 from lyapest.dataset import TrajectoryDataset
+from lyapest.discrete_actions import ACTION_KINDS, action_values, default_action, match_actions
 from lyapest.lstsq import centred_lstsq, polynomial_features
 from lyapest.neighbours import GhostTree, to_box
 from lyapest.validation import (
@@ -102,6 +103,7 @@ PARAM_CHECKS = {
     "on_degenerate": partial(check_option, options=("warn", "raise", "ignore")),
     "chunk_size": partial(check_int, low=1),
     "check_coordinates": partial(check_option, options=CHECK_MODES),
+    "action_kind": partial(check_option, options=ACTION_KINDS),
 }
 
 
@@ -148,7 +150,9 @@ class LocalFit:
     A : ndarray of shape (batch, n, n)
         State Jacobian of the ``evolution_steps``-step map.
     B : ndarray of shape (batch, n, m)
-        Action Jacobian (``m = 0`` for an autonomous series).
+        Action Jacobian (``m = 0`` for an autonomous series). NaN with
+        discrete actions (``LocalLinearMaps.discrete_actions_``): neighbours
+        share the query's action, so the data cannot identify it.
     prediction : ndarray of shape (batch, n)
         Predicted successor ``evolution_steps`` steps later (periodic
         coordinates wrapped).
@@ -218,7 +222,8 @@ class LocalLinearMaps(BaseEstimator):
         thin, contracting direction of an attractor) towards zero slope.
     scale : "std", None or array_like of shape (n + m,), default="std"
         Per-coordinate scale of ``(state, action)`` for the neighbour search:
-        the standard deviation of the data, none, or given values.
+        the standard deviation of the data, none, or given values (the action
+        entries are unused with discrete actions).
     max_condition : float, default=1e8
         Neighbourhoods whose design is worse conditioned are flagged degenerate.
     on_degenerate : {"warn", "raise", "ignore"}, default="warn"
@@ -234,6 +239,14 @@ class LocalLinearMaps(BaseEstimator):
         ``"raise"``: :class:`~lyapest.coordinate_checks.CoordinateError`;
         ``"warn"``: :class:`~lyapest.coordinate_checks.CoordinateWarning`;
         ``"ignore"``: no check. The message shows the fix.
+    action_kind : {"auto", "continuous", "discrete"}, default="auto"
+        ``"discrete"``: neighbours are matched on the action exactly, the state
+        map is fitted per recorded action value (regressors: the state only),
+        the action Jacobian ``B`` is NaN (unidentifiable) and queries must use
+        a recorded action value (:mod:`lyapest.discrete_actions`).
+        ``"auto"``: discrete when the transitions' actions take at most
+        :data:`~lyapest.discrete_actions.MAX_DISCRETE_VALUES` (16) distinct
+        values. ``"continuous"``: actions are regressors like the state.
 
     Attributes
     ----------
@@ -249,7 +262,14 @@ class LocalLinearMaps(BaseEstimator):
     scale_ : ndarray of shape (n + m,)
         Scale of each coordinate in the neighbour search.
     tree_ : scipy.spatial.cKDTree
-        Over the scaled, wrapped ``(state, action)`` of the usable samples.
+        Over the scaled, wrapped ``(state, action)`` of the usable samples
+        (the state only, with discrete actions).
+    discrete_actions_ : bool
+        Whether neighbours are matched on the action exactly.
+    action_values_ : ndarray of shape (n_values, m) or None
+        The recorded action values with discrete actions, else None.
+    n_features_ : int
+        Regressors of the local fits: ``n + m``, or ``n`` with discrete actions.
     n_samples_fit_ : int
         Samples with a successor ``evolution_steps`` later (tree size).
 
@@ -283,6 +303,7 @@ class LocalLinearMaps(BaseEstimator):
         on_degenerate: str = "warn",
         chunk_size: int = 4096,
         check_coordinates: str = "raise",
+        action_kind: str = "auto",
     ) -> None:
         self.n_neighbors = n_neighbors
         self.order = order
@@ -295,6 +316,7 @@ class LocalLinearMaps(BaseEstimator):
         self.on_degenerate = on_degenerate
         self.chunk_size = chunk_size
         self.check_coordinates = check_coordinates
+        self.action_kind = action_kind
 
     # -- fitting --------------------------------------------------------------
     def fit(self, dataset: TrajectoryDataset, y=None) -> LocalLinearMaps:
@@ -323,8 +345,9 @@ class LocalLinearMaps(BaseEstimator):
             )
         validate_params(self.get_params(), self.param_checks)
         check_coordinates(dataset, self.check_coordinates)
+        values = action_values(dataset, self.action_kind)
         n, m = dataset.state_dim, dataset.action_dim
-        d = n + m
+        d = n + m if values is None else n
         p = n_coefficients(d, self.order)
         k = default_n_neighbors(d, self.order) if self.n_neighbors is None else self.n_neighbors
         if k <= p:
@@ -355,7 +378,7 @@ class LocalLinearMaps(BaseEstimator):
                 "fit needs; the recording is constant or stuck: record data that move"
             )
         periods = dataset.period_array
-        features = np.hstack([trans.states, trans.actions])
+        features = trans.states if values is not None else np.hstack([trans.states, trans.actions])
         if isinstance(self.scale, str):
             scale = features.std(axis=0)
             # A periodic coordinate spread over its whole circle has std ~ p / sqrt(12).
@@ -364,11 +387,12 @@ class LocalLinearMaps(BaseEstimator):
             scale = np.ones(d)
         else:
             scale = np.asarray(self.scale, dtype=float)
-            if scale.shape != (d,):
+            if scale.shape != (n + m,):
                 raise ValueError(
-                    f"scale must have one entry per state and action coordinate ({d}), "
+                    f"scale must have one entry per state and action coordinate ({n + m}), "
                     f"got shape {scale.shape}"
                 )
+            scale = scale[:d]
         box = np.zeros(d)
         box[:n] = periods / scale[:n]
         z = to_box(features, scale, box)
@@ -382,7 +406,12 @@ class LocalLinearMaps(BaseEstimator):
         self.scale_ = scale
         self.boxsize_ = box
         self.tree_ = cKDTree(z, boxsize=box if np.any(box > 0) else None)
-        self._search = GhostTree(z, box, self.tree_) if np.any(box > 0) else None
+        self.discrete_actions_ = values is not None
+        self.action_values_ = values
+        if values is None:
+            self._groups = [(None, self._searcher(z, self.tree_))]
+        else:
+            self._groups = self._action_groups(trans.actions, values, z, k)
         self.n_samples_fit_ = trans.index.size
         self._z = z
         self._states = trans.states
@@ -394,6 +423,28 @@ class LocalLinearMaps(BaseEstimator):
         self._row_of_sample[trans.index] = np.arange(trans.index.size)
         self._fit_dataset = dataset
         return self
+
+    def _searcher(self, z, tree):
+        """The neighbour search over ``z``: the ghost-padded tree on a torus, else the tree."""
+        return GhostTree(z, self.boxsize_, tree) if np.any(self.boxsize_ > 0) else tree
+
+    def _action_groups(self, actions, values, z, k):
+        """Rows and neighbour search of the samples of each recorded action value."""
+        group = match_actions(actions, values, "recorded action")
+        box = self.boxsize_
+        groups = []
+        for g, value in enumerate(values):
+            rows = np.flatnonzero(group == g)
+            if rows.size < k:
+                raise ValueError(
+                    f"the discrete action value {value.tolist()} has {rows.size} usable "
+                    f"transitions, fewer than the n_neighbors={k} that each local fit needs "
+                    "(neighbours are matched on the action exactly); record more data with "
+                    "this action, decrease n_neighbors, or pass action_kind='continuous'"
+                )
+            tree = cKDTree(z[rows], boxsize=box if np.any(box > 0) else None)
+            groups.append((rows, self._searcher(z[rows], tree)))
+        return groups
 
     def _wrap_diff(self, diff):
         p = self.periods_
@@ -410,8 +461,38 @@ class LocalLinearMaps(BaseEstimator):
     def _check_queries(self, states, actions):
         check_is_fitted(self, "tree_")
         x, single = as_states(states, self.state_dim_)
-        u = as_actions(actions, x.shape[0], self.action_dim_, "actions")
-        return x, u, single
+        return x, self.query_actions(actions, x.shape[0], "actions"), single
+
+    def query_actions(self, actions, batch: int, name: str = "action") -> np.ndarray:
+        """The actions of a batch of queries, checked against what the data recorded.
+
+        Parameters
+        ----------
+        actions : array_like of shape (m,) or (batch, m), or None
+        batch : int
+        name : str, default="action"
+            Argument name for error messages.
+
+        Returns
+        -------
+        ndarray of shape (batch, m)
+            ``None`` is zero; with discrete actions zero only where it is an
+            unambiguous recorded value
+            (:func:`~lyapest.discrete_actions.default_action`).
+
+        Raises
+        ------
+        ValueError
+            With discrete actions, for an action that is not a recorded value or
+            an ambiguous default.
+        """
+        check_is_fitted(self, "tree_")
+        if actions is None and self.discrete_actions_:
+            actions = default_action(self.action_values_, name)
+        u = as_actions(actions, batch, self.action_dim_, name)
+        if self.discrete_actions_:
+            match_actions(u, self.action_values_, name)
+        return u
 
     # -- queries --------------------------------------------------------------
     def local_fit(
@@ -486,21 +567,32 @@ class LocalLinearMaps(BaseEstimator):
             raise ValueError(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=3)
 
-    def _neighbours(self, zq, episode, time):
+    def _neighbours(self, zq, u, episode, time):
         """Indices and distances of the k nearest usable neighbours, shape (batch, k)."""
         k = self.n_neighbors_
         w = self.theiler_window
         use_theiler = episode is not None and w is not None
-        n_query = min(k + (2 * w + 1 if use_theiler else 0), self.n_samples_fit_)
-        search = self.tree_ if self._search is None else self._search
-        # Queries cell by cell (unit cells of the scaled coordinates) walk the same
-        # branches of the tree one after another: about 1.4x faster than in random order.
-        order = np.lexsort(np.floor(zq).T[::-1])
+        if self.discrete_actions_:
+            group = match_actions(u, self.action_values_, "actions")
+        else:
+            group = np.zeros(len(zq), dtype=np.intp)
+        n_query = min(
+            k + (2 * w + 1 if use_theiler else 0),
+            min(self.n_samples_fit_ if rows is None else rows.size for rows, _ in self._groups),
+        )
         dist = np.empty((len(zq), n_query))
         idx = np.empty((len(zq), n_query), dtype=np.intp)
-        found = search.query(zq[order], k=n_query)
-        dist[order] = found[0].reshape(len(zq), n_query)
-        idx[order] = found[1].reshape(len(zq), n_query)
+        for g, (rows, search) in enumerate(self._groups):
+            members = np.flatnonzero(group == g)
+            if not members.size:
+                continue
+            # Queries cell by cell (unit cells of the scaled coordinates) walk the same
+            # branches of the tree one after another: about 1.4x faster than in random order.
+            members = members[np.lexsort(np.floor(zq[members]).T[::-1])]
+            found = search.query(zq[members], k=n_query)
+            dist[members] = found[0].reshape(members.size, n_query)
+            local = found[1].reshape(members.size, n_query)
+            idx[members] = local if rows is None else rows[local]
         if not use_theiler:
             return dist[:, :k], idx[:, :k]
         excluded = (self._episode[idx] == episode[:, None]) & (
@@ -517,8 +609,9 @@ class LocalLinearMaps(BaseEstimator):
 
     def _fit_chunk(self, x, u, episode, time) -> LocalFit:
         n, d = self.state_dim_, self.n_features_
-        zq = to_box(np.hstack([x, u]), self.scale_, self.boxsize_)
-        dist, idx = self._neighbours(zq, episode, time)
+        features = x if self.discrete_actions_ else np.hstack([x, u])
+        zq = to_box(features, self.scale_, self.boxsize_)
+        dist, idx = self._neighbours(zq, u, episode, time)
         radius = dist[:, -1]
         h = np.maximum(radius, np.finfo(float).tiny)
 
@@ -554,9 +647,13 @@ class LocalLinearMaps(BaseEstimator):
         degenerate = (radius <= 0) | ~(condition <= self.max_condition)
 
         slopes = coef[:, :d, :].transpose(0, 2, 1) / (h[:, None, None] * self.scale_)
+        if self.discrete_actions_:  # every neighbour has the query's action
+            b = np.full((len(x), n, self.action_dim_), np.nan)
+        else:
+            b = slopes[:, :, n:]
         return LocalFit(
             A=slopes[:, :, :n],
-            B=slopes[:, :, n:],
+            B=b,
             prediction=self._wrap_state(x + intercept),
             residual=residual,
             relative_residual=relative,

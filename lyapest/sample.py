@@ -31,12 +31,12 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from lyapest.dataset import TrajectoryDataset
+from lyapest.discrete_actions import action_values
 from lyapest.estimator import SpectrumDiagnostics
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import (
-    as_actions,
     as_states,
     check_int,
     check_option,
@@ -65,6 +65,7 @@ _MAP_PARAMS = (
     "on_degenerate",
     "chunk_size",
     "check_coordinates",
+    "action_kind",
 )
 
 #: Parameter limits, declared once: the local maps' and the spectrum's own
@@ -204,7 +205,8 @@ def predictor_spectra(
         Fitted.
     states : array_like of shape (n,) or (batch, n)
     action : array_like of shape (m,) or (batch, m), optional
-        Held constant over the horizon; default zero.
+        Held constant over the horizon; default zero (with discrete actions
+        see :meth:`~lyapest.local_maps.LocalLinearMaps.query_actions`).
     horizon : int, default=20
         Steps; a multiple of ``maps.evolution_steps``.
     base : float, optional
@@ -221,7 +223,7 @@ def predictor_spectra(
     """
     check_is_fitted(maps, "tree_")
     x, single = as_states(states, maps.state_dim_)
-    u = as_actions(action, x.shape[0], maps.action_dim_)
+    u = maps.query_actions(action, x.shape[0])
     horizon = positive_int(horizon, "horizon")
     tau = maps.evolution_steps
     if horizon % tau:
@@ -298,6 +300,12 @@ class SampleLyapunov(BaseEstimator):
         Checks at :meth:`fit` for embedded angles (a cosine–sine pair) and
         undeclared periodic coordinates; see
         :class:`~lyapest.local_maps.LocalLinearMaps`.
+    action_kind : {"auto", "continuous", "discrete"}, default="auto"
+        Discrete actions (``"auto"``: at most 16 distinct recorded values) are
+        matched exactly: local maps of the state alone per action value, an
+        action Jacobian that is NaN (unidentifiable), and :meth:`spectrum` only
+        at recorded action values; see
+        :class:`~lyapest.local_maps.LocalLinearMaps`.
     base : float, optional
         Logarithm base of the exponents (``None``: natural log; 2: bits).
     n_bootstrap : int, default=1000
@@ -355,6 +363,7 @@ class SampleLyapunov(BaseEstimator):
         on_degenerate: str = "warn",
         chunk_size: int = 4096,
         check_coordinates: str = "raise",
+        action_kind: str = "auto",
         base: float | None = None,
         n_bootstrap: int = 1000,
         confidence: float = 0.95,
@@ -374,6 +383,7 @@ class SampleLyapunov(BaseEstimator):
         self.on_degenerate = on_degenerate
         self.chunk_size = chunk_size
         self.check_coordinates = check_coordinates
+        self.action_kind = action_kind
         self.base = base
         self.n_bootstrap = n_bootstrap
         self.confidence = confidence
@@ -413,7 +423,9 @@ class SampleLyapunov(BaseEstimator):
                 f"fit expects a TrajectoryDataset, got {type(dataset).__name__}; build one "
                 "with TrajectoryDataset.from_arrays(states, actions, dt=...)"
             )
-        n_features = dataset.state_dim + dataset.action_dim
+        # Discrete actions are matched, not regressed on: the fit has the state alone.
+        discrete = action_values(dataset, self.action_kind) is not None
+        n_features = dataset.state_dim + (0 if discrete else dataset.action_dim)
         self.order_ = auto_order(n_features) if self.order is None else self.order
         map_params = {k: params[k] for k in _MAP_PARAMS}
         map_params["order"] = self.order_
@@ -523,7 +535,11 @@ class SampleLyapunov(BaseEstimator):
         ----------
         states : array_like of shape (n,) or (batch, n)
         action : array_like of shape (m,) or (batch, m), optional
-            Held constant over the horizon; default zero.
+            Held constant over the horizon; default zero. With discrete actions
+            it must be a recorded value, and the default is zero only where
+            zero is recorded with values on both sides of it (``{-1, 0, 1}``):
+            on ``{0, 1, 2}`` (likely indices) or ``{-1, 1}`` it must be given
+            (:func:`~lyapest.discrete_actions.default_action`).
         horizon : int, optional
             Steps ``T``; default the estimator's ``horizon``.
         return_diagnostics : bool, default=False
