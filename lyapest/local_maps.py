@@ -567,14 +567,15 @@ class LocalLinearMaps(BaseEstimator):
             raise ValueError(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=3)
 
-    def _neighbours(self, zq, u, episode, time):
-        """Indices and distances of the k nearest usable neighbours, shape (batch, k)."""
+    def _neighbours(self, zq, episode, time, group=None):
+        """Indices and distances of the k nearest usable neighbours, shape (batch, k).
+
+        ``group``: index of each query's action value (discrete actions only).
+        """
         k = self.n_neighbors_
         w = self.theiler_window
         use_theiler = episode is not None and w is not None
-        if self.discrete_actions_:
-            group = match_actions(u, self.action_values_, "actions")
-        else:
+        if group is None:
             group = np.zeros(len(zq), dtype=np.intp)
         n_query = min(
             k + (2 * w + 1 if use_theiler else 0),
@@ -609,9 +610,13 @@ class LocalLinearMaps(BaseEstimator):
 
     def _fit_chunk(self, x, u, episode, time) -> LocalFit:
         n, d = self.state_dim_, self.n_features_
-        features = x if self.discrete_actions_ else np.hstack([x, u])
-        zq = to_box(features, self.scale_, self.boxsize_)
-        dist, idx = self._neighbours(zq, u, episode, time)
+        if self.discrete_actions_:
+            group = match_actions(u, self.action_values_, "actions")
+            zq = to_box(x, self.scale_, self.boxsize_)
+        else:
+            group = None
+            zq = to_box(np.hstack([x, u]), self.scale_, self.boxsize_)
+        dist, idx = self._neighbours(zq, episode, time, group)
         radius = dist[:, -1]
         h = np.maximum(radius, np.finfo(float).tiny)
 

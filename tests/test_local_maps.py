@@ -157,7 +157,9 @@ def test_theiler_window_excludes_temporal_neighbours():
 def test_diagnostics_flag_thin_data():
     pend = systems.get("pendulum")
     ds = record(pend, [[0.5, 0.0]], 500, action_scale=0.0)  # one unforced orbit: a curve
-    maps = LocalLinearMaps(order=1, on_degenerate="ignore").fit(ds)
+    # Fitted with the torque as a regressor (action_kind="auto" would match the one
+    # recorded torque exactly: tests/test_discrete_actions.py).
+    maps = LocalLinearMaps(order=1, on_degenerate="ignore", action_kind="continuous").fit(ds)
     fit = maps.diagnostics([[0.5, 0.0]], [[0.0]])
     # Every neighbour has the same (zero) torque: the action direction is unseen.
     assert fit.degenerate[0] and fit.condition[0] == np.inf
