@@ -74,7 +74,7 @@ def test_following_the_message_gives_the_model_spectrum(pendulum_data):
     model = suple(model_spectrum(pend, QUERIES, HORIZON))
     np.testing.assert_allclose(fixed, model, rtol=0.05, atol=0.05)
     # Ignoring the check gives the silently wrong answer the check is there for:
-    # measured SuPLE 0.89 at upright against the model's 3.57, 0% degenerate.
+    # measured SuPLE 0.51 at upright against the model's 3.57, 0% degenerate.
     est = SampleLyapunov(horizon=HORIZON, check_coordinates="ignore").fit(obs)
     q = np.column_stack([np.cos(QUERIES[:, 0]), np.sin(QUERIES[:, 0]), QUERIES[:, 1]])
     wrong = suple(est.spectrum(q))
