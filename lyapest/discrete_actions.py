@@ -19,12 +19,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from lyapest.validation import as_actions
+
 __all__ = [
     "ACTION_KINDS",
     "MAX_DISCRETE_VALUES",
     "action_values",
     "match_actions",
     "default_action",
+    "query_actions",
+    "check_group_sizes",
 ]
 
 #: Values of the ``action_kind`` parameter of the estimators.
@@ -169,3 +173,59 @@ def default_action(values: np.ndarray, name: str = "action") -> np.ndarray:
         f"those values (e.g. {name}={middle}), "
         "or record the physical actions (e.g. torques -1, 0, 1) instead of indices"
     )
+
+
+def query_actions(actions, batch: int, m: int, values, name: str = "action") -> np.ndarray:
+    """Query actions as a (batch, m) array, checked against discrete recorded values.
+
+    Parameters
+    ----------
+    actions : array_like of shape (m,) or (batch, m), or None
+    batch, m : int
+    values : ndarray of shape (n_values, m) or None
+        From :func:`action_values`; ``None`` for continuous actions (any finite
+        action; ``None`` is zero).
+    name : str, default="action"
+
+    Returns
+    -------
+    ndarray of shape (batch, m)
+
+    Raises
+    ------
+    ValueError
+        With discrete ``values``: an action that is not one of them, or
+        ``None`` where zero is ambiguous (:func:`default_action`).
+    """
+    if values is None:
+        return as_actions(actions, batch, m, name)
+    u = as_actions(default_action(values, name) if actions is None else actions, batch, m, name)
+    match_actions(u, values, name)
+    return u
+
+
+def check_group_sizes(group: np.ndarray, values: np.ndarray, k: int) -> None:
+    """Refuse discrete actions with fewer than ``k`` usable transitions for some value.
+
+    Parameters
+    ----------
+    group : ndarray of int of shape (N,)
+        Index of each usable transition's action value (:func:`match_actions`).
+    values : ndarray of shape (n_values, m)
+    k : int
+        Neighbours per local fit.
+
+    Raises
+    ------
+    ValueError
+        Naming the value, its count and the fixes.
+    """
+    counts = np.bincount(group, minlength=len(values))
+    if counts.min() < k:
+        g = int(np.argmin(counts))
+        raise ValueError(
+            f"the discrete action value {values[g].tolist()} has {counts[g]} usable "
+            f"transitions, fewer than the n_neighbors={k} that each local fit needs "
+            "(neighbours are matched on the action exactly); record more data with "
+            "this action, decrease n_neighbors, or pass action_kind='continuous'"
+        )

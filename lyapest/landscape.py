@@ -109,6 +109,9 @@ class _Job:
     horizon: int
     action: np.ndarray
     estimator: SpectrumEstimator
+    # What the estimator is asked for: None where the caller gave no action, so that
+    # an estimator with its own default (discrete recorded actions) applies it.
+    query_action: np.ndarray | None
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -159,7 +162,8 @@ def _make_job(system, grid, horizon, vary, at, action, base, max_states, spectra
                 f"got shape {np.shape(action)}"
             )
     estimator = as_estimator(system, spectra, base=base)
-    return _Job(system, dims, axes, base_state, horizon, action_arr, estimator)
+    query = None if action is None else action_arr
+    return _Job(system, dims, axes, base_state, horizon, action_arr, estimator, query)
 
 
 def _run_jobs(jobs: Sequence[_Job], chunk_size, executor, update, diagnostics: bool):
@@ -180,7 +184,7 @@ def _run_jobs(jobs: Sequence[_Job], chunk_size, executor, update, diagnostics: b
     def chunk_args(k, lo, hi):
         job = jobs[k]
         grid = (job.estimator, job.base_state, job.dims, job.axes)
-        return (*grid, lo, hi, job.horizon, job.action, diagnostics)
+        return (*grid, lo, hi, job.horizon, job.query_action, diagnostics)
 
     def store(k, lo, hi, value):
         if diagnostics:
@@ -376,7 +380,7 @@ def _dask_block(template, *, job: _Job, field: str, block_info=None):
         0,
         math.prod(shape),
         job.horizon,
-        job.action,
+        job.query_action,
         False,
     ).reshape(*shape, job.system.state_dim)
     if field == "suple":

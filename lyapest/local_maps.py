@@ -12,7 +12,8 @@ Jacobian of the ``evolution_steps``-step map at the query, ``B`` its action
 Jacobian and ``s_q + c`` the successor. With ``order`` 2 or 3 the higher
 monomials absorb the curvature of the map over the neighbourhood, so that the
 linear part is the Jacobian at the query itself rather than a secant slope
-over the neighbourhood (Brown, Bryant & Abarbanel 1991).
+over the neighbourhood (Brown, Bryant & Abarbanel 1991). Discrete actions
+(:mod:`lyapest.discrete_actions`) are matched exactly instead: ``B`` is NaN.
 
 Everything is batched over queries: neighbour arrays of shape (batch, k, d)
 and one batched solve of the normal equations.
@@ -32,18 +33,22 @@ from functools import partial
 from math import comb
 
 import numpy as np
-from scipy.spatial import cKDTree
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from lyapest.conventions import wrap_periodic
 from lyapest.coordinate_checks import CHECK_MODES, check_coordinates
 from lyapest.dataset import TrajectoryDataset
-from lyapest.discrete_actions import ACTION_KINDS, action_values, default_action, match_actions
-from lyapest.lstsq import centred_lstsq, polynomial_features
-from lyapest.neighbours import GhostTree, to_box
+from lyapest.discrete_actions import (
+    ACTION_KINDS,
+    action_values,
+    check_group_sizes,
+    match_actions,
+    query_actions,
+)
+from lyapest.lstsq import KERNELS, centred_lstsq, polynomial_features
+from lyapest.neighbours import GroupedSearch, to_box
 from lyapest.validation import (
-    as_actions,
     as_states,
     check_int,
     check_option,
@@ -52,32 +57,6 @@ from lyapest.validation import (
 )
 
 __all__ = ["LocalLinearMaps", "LocalFit", "KERNELS", "default_n_neighbors"]
-
-
-def _uniform(r):
-    return np.ones_like(r)
-
-
-def _tricube(r):
-    return np.clip(1.0 - r**3, 0.0, None) ** 3
-
-
-def _epanechnikov(r):
-    return np.clip(1.0 - r**2, 0.0, None)
-
-
-def _gaussian(r):
-    # Bandwidth = half the neighbourhood radius: the farthest neighbour keeps e^-2.
-    return np.exp(-2.0 * r**2)
-
-
-#: Kernel weights as functions of ``distance / neighbourhood radius`` in ``[0, 1]``.
-KERNELS = {
-    "uniform": _uniform,
-    "tricube": _tricube,
-    "epanechnikov": _epanechnikov,
-    "gaussian": _gaussian,
-}
 
 
 def _check_scale(value, name: str) -> None:
@@ -405,13 +384,14 @@ class LocalLinearMaps(BaseEstimator):
         self.periods_ = periods
         self.scale_ = scale
         self.boxsize_ = box
-        self.tree_ = cKDTree(z, boxsize=box if np.any(box > 0) else None)
         self.discrete_actions_ = values is not None
         self.action_values_ = values
-        if values is None:
-            self._groups = [(None, self._searcher(z, self.tree_))]
-        else:
-            self._groups = self._action_groups(trans.actions, values, z, k)
+        group = None
+        if values is not None:  # one neighbour search per action value
+            group = match_actions(trans.actions, values, "recorded action")
+            check_group_sizes(group, values, k)
+        self._search = GroupedSearch(z, box, group, None if values is None else len(values))
+        self.tree_ = self._search.tree
         self.n_samples_fit_ = trans.index.size
         self._z = z
         self._states = trans.states
@@ -423,28 +403,6 @@ class LocalLinearMaps(BaseEstimator):
         self._row_of_sample[trans.index] = np.arange(trans.index.size)
         self._fit_dataset = dataset
         return self
-
-    def _searcher(self, z, tree):
-        """The neighbour search over ``z``: the ghost-padded tree on a torus, else the tree."""
-        return GhostTree(z, self.boxsize_, tree) if np.any(self.boxsize_ > 0) else tree
-
-    def _action_groups(self, actions, values, z, k):
-        """Rows and neighbour search of the samples of each recorded action value."""
-        group = match_actions(actions, values, "recorded action")
-        box = self.boxsize_
-        groups = []
-        for g, value in enumerate(values):
-            rows = np.flatnonzero(group == g)
-            if rows.size < k:
-                raise ValueError(
-                    f"the discrete action value {value.tolist()} has {rows.size} usable "
-                    f"transitions, fewer than the n_neighbors={k} that each local fit needs "
-                    "(neighbours are matched on the action exactly); record more data with "
-                    "this action, decrease n_neighbors, or pass action_kind='continuous'"
-                )
-            tree = cKDTree(z[rows], boxsize=box if np.any(box > 0) else None)
-            groups.append((rows, self._searcher(z[rows], tree)))
-        return groups
 
     def _wrap_diff(self, diff):
         p = self.periods_
@@ -487,12 +445,7 @@ class LocalLinearMaps(BaseEstimator):
             an ambiguous default.
         """
         check_is_fitted(self, "tree_")
-        if actions is None and self.discrete_actions_:
-            actions = default_action(self.action_values_, name)
-        u = as_actions(actions, batch, self.action_dim_, name)
-        if self.discrete_actions_:
-            match_actions(u, self.action_values_, name)
-        return u
+        return query_actions(actions, batch, self.action_dim_, self.action_values_, name)
 
     # -- queries --------------------------------------------------------------
     def local_fit(
@@ -575,25 +528,8 @@ class LocalLinearMaps(BaseEstimator):
         k = self.n_neighbors_
         w = self.theiler_window
         use_theiler = episode is not None and w is not None
-        if group is None:
-            group = np.zeros(len(zq), dtype=np.intp)
-        n_query = min(
-            k + (2 * w + 1 if use_theiler else 0),
-            min(self.n_samples_fit_ if rows is None else rows.size for rows, _ in self._groups),
-        )
-        dist = np.empty((len(zq), n_query))
-        idx = np.empty((len(zq), n_query), dtype=np.intp)
-        for g, (rows, search) in enumerate(self._groups):
-            members = np.flatnonzero(group == g)
-            if not members.size:
-                continue
-            # Queries cell by cell (unit cells of the scaled coordinates) walk the same
-            # branches of the tree one after another: about 1.4x faster than in random order.
-            members = members[np.lexsort(np.floor(zq[members]).T[::-1])]
-            found = search.query(zq[members], k=n_query)
-            dist[members] = found[0].reshape(members.size, n_query)
-            local = found[1].reshape(members.size, n_query)
-            idx[members] = local if rows is None else rows[local]
+        n_query = min(k + (2 * w + 1 if use_theiler else 0), self._search.min_group_size)
+        dist, idx = self._search.query(zq, n_query, group)
         if not use_theiler:
             return dist[:, :k], idx[:, :k]
         excluded = (self._episode[idx] == episode[:, None]) & (

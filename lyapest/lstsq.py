@@ -1,7 +1,8 @@
 """Weighted least squares of local polynomial maps, batched over neighbourhoods.
 
-The design of a local fit (:func:`polynomial_features`: the monomials of the
-radius-normalised offsets) and its solve (:func:`centred_lstsq`: Householder
+The kernel weights of the neighbours (:data:`KERNELS`), the design of a local
+fit (:func:`polynomial_features`: the monomials of the radius-normalised
+offsets) and its solve (:func:`centred_lstsq`: Householder
 QR where the design is provably well conditioned, the truncated SVD of
 :func:`svd_lstsq` elsewhere). Used by :class:`lyapest.local_maps.LocalLinearMaps`.
 """
@@ -12,7 +13,7 @@ from itertools import combinations_with_replacement
 
 import numpy as np
 
-__all__ = ["polynomial_features", "centred_lstsq", "svd_lstsq"]
+__all__ = ["KERNELS", "polynomial_features", "centred_lstsq", "svd_lstsq"]
 
 #: Singular values below this fraction of the largest count as zero (numerical rank).
 _RCOND = 1e-13
@@ -20,6 +21,32 @@ _RCOND = 1e-13
 #: others (thin or degenerate neighbourhoods) by the truncated SVD. At this bound the
 #: two solutions agree to ~1e-10 relative (both are backward stable).
 _QR_MAX_CONDITION = 1e6
+
+
+def _uniform(r):
+    return np.ones_like(r)
+
+
+def _tricube(r):
+    return np.clip(1.0 - r**3, 0.0, None) ** 3
+
+
+def _epanechnikov(r):
+    return np.clip(1.0 - r**2, 0.0, None)
+
+
+def _gaussian(r):
+    # Bandwidth = half the neighbourhood radius: the farthest neighbour keeps e^-2.
+    return np.exp(-2.0 * r**2)
+
+
+#: Kernel weights as functions of ``distance / neighbourhood radius`` in ``[0, 1]``.
+KERNELS = {
+    "uniform": _uniform,
+    "tricube": _tricube,
+    "epanechnikov": _epanechnikov,
+    "gaussian": _gaussian,
+}
 
 
 def polynomial_features(unit: np.ndarray, order: int) -> np.ndarray:

@@ -10,6 +10,7 @@ from lyapest import (
     LocalLinearMaps,
     SampleLyapunov,
     TrajectoryDataset,
+    compute_landscape,
     model_spectrum,
     record,
     suple,
@@ -168,3 +169,24 @@ def test_bad_action_kind_and_thin_action_values_are_refused():
     ds = TrajectoryDataset(ds.states, rare, dt=ds.dt, periods=ds.periods)
     with pytest.raises(ValueError, match=r"action value \[1.0\] has 5 usable transitions"):
         LocalLinearMaps().fit(ds)
+
+
+def test_landscapes_apply_the_same_default_action_rule(acrobot, acrobot_fit):
+    system, data, _ = acrobot
+    kw = {"grid": 5, "horizon": HORIZON, "vary": ("theta1", "theta1_dot")}
+    # {-1, 0, 1}: no action given means torque 0, the model's default too.
+    land = compute_landscape(system, spectra=acrobot_fit, **kw)
+    np.testing.assert_array_equal(land.action, [0.0])
+    indices = TrajectoryDataset(
+        data.states,
+        data.actions + 1,
+        dt=data.dt,
+        episode_ids=data.episode_ids,
+        periods=data.periods,
+    )
+    est = SampleLyapunov(horizon=HORIZON).fit(indices)
+    with pytest.raises(ValueError, match="action=None is ambiguous"):
+        compute_landscape(system, spectra=est, **kw)
+    np.testing.assert_array_equal(
+        compute_landscape(system, spectra=est, action=[1.0], **kw).spectra, land.spectra
+    )

@@ -36,8 +36,8 @@ from lyapest.estimator import ModelEstimator, SpectrumDiagnostics
 from lyapest.grid import default_horizon
 from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
 from lyapest.landscape_result import jsonable
-from lyapest.local_maps import LocalLinearMaps, default_n_neighbors, n_coefficients
-from lyapest.sample import SampleLyapunov, auto_order, predictor_spectra
+from lyapest.local_maps import LocalLinearMaps
+from lyapest.sample import SampleLyapunov, predictor_spectra
 from lyapest.spectrum import suple
 from lyapest.systems.base import System
 
@@ -270,14 +270,12 @@ def compare(
 
     # -- split, fit, coverage --------------------------------------------------------
     train, test = _split(dataset, test_fraction, rng)
-    n_features = dataset.state_dim + dataset.action_dim
-    order = params.get("order") or auto_order(n_features)
-    p = n_coefficients(n_features, order)
-    k_default = params.get("n_neighbors") or default_n_neighbors(n_features, order)
     _log(progress, f"fitting {train.n_transitions:,} transitions ({train.n_episodes} episodes)")
     t0 = time.perf_counter()
     est = SampleLyapunov(horizon=horizon, **params).fit(train)
     timing["fit"] = time.perf_counter() - t0
+    # The fit's own dimension: discrete actions are matched, not regressed on.
+    p, k_default = est.maps_.n_coefficients_, est.maps_.n_neighbors_
     coverage = Coverage(train, est.maps_.n_neighbors_, coverage_quantile)
     map_params = {k: v for k, v in est.maps_.get_params().items()}
 
