@@ -177,3 +177,16 @@ def test_no_false_alarm_on_robot_recordings(pendulum_data):
         hi = np.array([2.0 if p is None else np.pi for p in system.periods])
         starts = rng.uniform(-1, 1, size=(50, system.state_dim)) * hi
         assert find_coordinate_issues(record(system, starts, 100, seed=0)) == [], name
+
+
+def test_estimate_command_refuses_and_opts_out(pendulum_data, tmp_path, capsys):
+    from lyapest.cli import main
+
+    _, ds = pendulum_data
+    path = tmp_path / "obs.npz"
+    as_observations(ds.subset(range(40))).save(path)
+    assert main(["estimate", str(path), "--horizon", "10"]) == 1
+    err = capsys.readouterr().err
+    assert "lie on the unit circle" in err and "np.arctan2(states[:, 1], states[:, 0])" in err
+    assert "Traceback" not in err
+    assert main(["estimate", str(path), "--horizon", "10", "--check-coordinates", "ignore"]) == 0

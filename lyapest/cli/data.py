@@ -54,6 +54,19 @@ def _add_estimate(subparsers) -> None:
         default=None,
         help="polynomial order of the local maps (default: from the dimension)",
     )
+    parser.add_argument(
+        "--check-coordinates",
+        choices=("raise", "warn", "ignore"),
+        default="raise",
+        help="embedded angles (cos/sin pairs) and undeclared periodic coordinates: refuse "
+        "the data (raise, default), warn, or ignore",
+    )
+    parser.add_argument(
+        "--actions",
+        choices=("auto", "continuous", "discrete"),
+        default="auto",
+        help="discrete actions are matched exactly (auto: at most 16 distinct values)",
+    )
     parser.add_argument("--base", type=_log_base, default=None, help="logarithm base (2: bits)")
     parser.add_argument("--seed", type=_nonnegative_int, default=0, help="bootstrap seed (0)")
     parser.add_argument(
@@ -88,6 +101,8 @@ def _run_estimate(args: argparse.Namespace) -> int:
         order=args.order,
         base=args.base,
         random_state=args.seed,
+        check_coordinates=args.check_coordinates,
+        action_kind=args.actions,
     )
     # Stages, not finer: the fit's chunks are internal to SampleLyapunov.
     stages = tqdm(total=3 if args.out else 2, unit="stage", disable=not _progress(args))
