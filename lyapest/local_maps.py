@@ -225,7 +225,8 @@ class LocalLinearMaps(BaseEstimator):
         a recorded action value (:mod:`lyapest.discrete_actions`).
         ``"auto"``: discrete when the transitions' actions take at most
         :data:`~lyapest.discrete_actions.MAX_DISCRETE_VALUES` (16) distinct
-        values. ``"continuous"``: actions are regressors like the state.
+        values. ``"continuous"``: actions are regressors like the state. The
+        default ``n_neighbors`` is that of ``n + m`` coordinates either way.
 
     Attributes
     ----------
@@ -328,7 +329,11 @@ class LocalLinearMaps(BaseEstimator):
         n, m = dataset.state_dim, dataset.action_dim
         d = n + m if values is None else n
         p = n_coefficients(d, self.order)
-        k = default_n_neighbors(d, self.order) if self.n_neighbors is None else self.n_neighbors
+        # Discrete actions keep the neighbourhood of the full (n + m) fit: on Acrobot
+        # data the state-only default (fewer neighbours) ranked SuPLE worse.
+        k = self.n_neighbors
+        if k is None:
+            k = default_n_neighbors(n + m, self.order)
         if k <= p:
             raise ValueError(
                 f"n_neighbors={k} must exceed the fit dimension {p} "

@@ -31,7 +31,6 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from lyapest.dataset import TrajectoryDataset
-from lyapest.discrete_actions import action_values
 from lyapest.estimator import SpectrumDiagnostics
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients
@@ -304,8 +303,8 @@ class SampleLyapunov(BaseEstimator):
         Discrete actions (``"auto"``: at most 16 distinct recorded values) are
         matched exactly: local maps of the state alone per action value, an
         action Jacobian that is NaN (unidentifiable), and :meth:`spectrum` only
-        at recorded action values; see
-        :class:`~lyapest.local_maps.LocalLinearMaps`.
+        at recorded action values; ``order`` and ``n_neighbors`` default to
+        those of continuous actions. See :class:`~lyapest.local_maps.LocalLinearMaps`.
     base : float, optional
         Logarithm base of the exponents (``None``: natural log; 2: bits).
     n_bootstrap : int, default=1000
@@ -423,9 +422,7 @@ class SampleLyapunov(BaseEstimator):
                 f"fit expects a TrajectoryDataset, got {type(dataset).__name__}; build one "
                 "with TrajectoryDataset.from_arrays(states, actions, dt=...)"
             )
-        # Discrete actions are matched, not regressed on: the fit has the state alone.
-        discrete = action_values(dataset, self.action_kind) is not None
-        n_features = dataset.state_dim + (0 if discrete else dataset.action_dim)
+        n_features = dataset.state_dim + dataset.action_dim
         self.order_ = auto_order(n_features) if self.order is None else self.order
         map_params = {k: params[k] for k in _MAP_PARAMS}
         map_params["order"] = self.order_

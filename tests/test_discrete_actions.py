@@ -68,9 +68,9 @@ def test_discrete_torques_fit_without_degenerate_flags_and_match_the_model(acrob
         spectra, diag = est.spectrum(held_out, return_diagnostics=True)
     assert diag.degenerate.mean() == 0.0
     model = model_spectrum(system, held_out, HORIZON, action=np.zeros(1))
-    # Measured 0.941 (seeds 1 and 2 of the data: 0.943, 0.960).
+    # Measured 0.945 (data seeds 2 and 3: 0.942, 0.944; fitted as continuous 0.945).
     rho = spearmanr(suple(spectra), suple(model)).statistic
-    assert rho >= 0.90
+    assert rho >= 0.92
 
 
 def test_continuous_treatment_of_the_same_data_flags_nearly_every_fit(acrobot):
