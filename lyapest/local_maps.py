@@ -672,7 +672,13 @@ class LocalLinearMaps(BaseEstimator):
         if not isinstance(ds, TrajectoryDataset):
             raise ValueError(f"expected a TrajectoryDataset, got {type(ds).__name__}")
         index = np.arange(ds.n_samples) if self.is_fit_dataset(ds) else None
-        return self.local_fit(ds.states, ds.actions, sample_index=index)
+        actions = ds.actions
+        if self.discrete_actions_:
+            # An episode's last action is never applied (often padding): use the one before.
+            last = np.flatnonzero(ds.steps_left() == 0)
+            actions = actions.copy()
+            actions[last] = actions[last - 1]
+        return self.local_fit(ds.states, actions, sample_index=index)
 
     def is_fit_dataset(self, ds: TrajectoryDataset) -> bool:
         """Whether ``ds`` holds the same samples as the fitted dataset.

@@ -1,5 +1,6 @@
 """Discrete actions: neighbours matched on the action, no spurious degenerate flags (issue 18)."""
 
+import pickle
 import warnings
 
 import numpy as np
@@ -145,6 +146,22 @@ def test_the_auto_rule_counts_distinct_action_values():
     signs = np.where(ds.steps_left() == 0, 7.0, np.sign(ds.actions[:, 0]))
     padded = TrajectoryDataset(ds.states, signs, dt=ds.dt, episode_ids=ds.episode_ids)
     np.testing.assert_array_equal(action_values(padded), [[-1.0], [1.0]])
+
+
+def test_padded_last_actions_and_pickling(acrobot, acrobot_fit):
+    # A recorder pads each episode's last, unused action, here with a value never applied.
+    _, data, held_out = acrobot
+    padded = np.where(data.steps_left()[:, None] == 0, 99.0, data.actions)
+    ds = TrajectoryDataset(
+        data.states, padded, dt=data.dt, episode_ids=data.episode_ids, periods=data.periods
+    )
+    est = SampleLyapunov(horizon=HORIZON).fit(ds)
+    np.testing.assert_array_equal(est.maps_.action_values_, [[-1.0], [0.0], [1.0]])
+    along = est.spectra_along()
+    np.testing.assert_allclose(along.compressed(), acrobot_fit.spectra_along().compressed())
+    clone = pickle.loads(pickle.dumps(acrobot_fit))
+    x = held_out[:20]
+    np.testing.assert_array_equal(clone.spectrum(x), acrobot_fit.spectrum(x))
 
 
 def test_default_action_rule():
