@@ -6,14 +6,19 @@ sign in the fit diagnostics (issue 18):
 * **embedded angles**: a pair of coordinates on the unit circle,
   ``x_i² + x_j² = 1`` at every sample, e.g. an observation
   ``(cos θ, sin θ, θ̇)`` used as the state. The local maps treat the pair as
-  two independent coordinates of a surface they never leave: on the pendulum
-  SuPLE at upright comes out 72 instead of 4.56.
+  two independent coordinates of a surface they never leave: SuPLE at the
+  pendulum's upright comes out 72 instead of 4.56 (gymnasium's Pendulum-v1,
+  issue 18), 0.51 instead of 3.57 (``benchmarks/bench_fit_checks.py``).
 * **unflagged periodic coordinates**: a coordinate without a declared period
   whose values stay within an interval of width 2π (or 360) and jump by about
   that width between consecutive samples of an episode: an angle wrapped at
   the seam, with the period forgotten. Neighbours across the seam are then a
   period apart and the successor "jumps": near ±π SuPLE comes out 34–53
-  instead of 0.99.
+  instead of 0.99 (issue 18), 83.6 instead of 3.57 (the benchmark).
+
+Both raise by default: the spectra are off by factors of 4 to 20 with no
+degenerate fit to show it, and neither rule fires on the built-in datasets,
+the benchmark zoo or the robots' recordings (``tests/test_coordinate_checks.py``).
 
 :func:`check_coordinates` finds both (:func:`find_coordinate_issues`) and
 raises :class:`CoordinateError` or warns :class:`CoordinateWarning`; every
