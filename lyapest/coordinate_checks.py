@@ -16,7 +16,7 @@ sign in the fit diagnostics (issue 18):
   period apart and the successor "jumps": near ±π SuPLE comes out 34–53
   instead of 0.99 (issue 18), 83.6 instead of 3.57 (the benchmark).
 
-Both raise by default: the spectra are off by factors of 4 to 20 with no
+Both raise by default: the spectra are off by factors of 7 to 50 with no
 degenerate fit to show it, and neither rule fires on the built-in datasets,
 the benchmark zoo or the robots' recordings (``tests/test_coordinate_checks.py``).
 
