@@ -151,7 +151,7 @@ def find_coordinate_issues(dataset) -> list[CoordinateIssue]:
     -----
     The rules (constants of this module):
 
-    * embedded angle: two undeclared coordinates with
+    * embedded angle: two undeclared, non-constant coordinates with
       ``max |x_i² + x_j² - 1| <= 1e-3`` over all samples (pairs are disjoint,
       found in coordinate order);
     * unflagged period ``P`` (2π or 360): an undeclared coordinate whose values
@@ -163,7 +163,11 @@ def find_coordinate_issues(dataset) -> list[CoordinateIssue]:
     states = dataset.states
     undeclared = np.flatnonzero(~dataset.periodic_mask)
     issues = []
-    bounded = undeclared[np.max(np.abs(states[:, undeclared]), axis=0) <= 1.0 + 1e-3]
+    # Candidates: within [-1, 1] and moving (a constant pair is no angle).
+    bounded = undeclared[
+        (np.max(np.abs(states[:, undeclared]), axis=0) <= 1.0 + UNIT_CIRCLE_TOLERANCE)
+        & (np.ptp(states[:, undeclared], axis=0) > 0)
+    ]
     paired = set()
     for i, j, deviation in _unit_circle_pairs(states, bounded):
         paired.update((i, j))

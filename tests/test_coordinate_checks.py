@@ -190,3 +190,10 @@ def test_estimate_command_refuses_and_opts_out(pendulum_data, tmp_path, capsys):
     assert "lie on the unit circle" in err and "np.arctan2(states[:, 1], states[:, 0])" in err
     assert "Traceback" not in err
     assert main(["estimate", str(path), "--horizon", "10", "--check-coordinates", "ignore"]) == 0
+
+
+def test_constant_columns_are_no_angle():
+    # (1, 0) at every sample is on the unit circle but does not move: not an angle.
+    rng = np.random.default_rng(0)
+    x = np.column_stack([np.ones(200), np.zeros(200), rng.normal(size=200)])
+    assert find_coordinate_issues(TrajectoryDataset(x, dt=1.0)) == []
