@@ -129,9 +129,20 @@ class SystemFacts:
         if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or grid < 2:
             raise ValueError(f"report_grid={grid!r} must be a whole number >= 2")
 
+    def __reduce__(self):
+        # Read-only mappings do not pickle: rebuild from plain dicts (a system holding
+        # its facts as a field, like systems.from_step's, must pickle for process pools).
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(units=dict(self.units), ranges=dict(self.ranges))
+        return (_facts_from_dict, (values,))
+
     def unit(self, coordinate: str) -> str:
         """Unit of a state coordinate (``""``: dimensionless or not listed)."""
         return self.units.get(coordinate, "")
+
+
+def _facts_from_dict(values: dict) -> SystemFacts:
+    return SystemFacts(**values)
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,6 +204,16 @@ class System:
     def periodic_mask(self) -> np.ndarray:
         """Boolean array of shape (n,), true for periodic coordinates."""
         return np.array([p is not None for p in self.periods])
+
+    @property
+    def parameters(self) -> dict:
+        """The dataclass fields by name, as landscapes record them.
+
+        ``systems.get(system.name, **system.parameters)`` rebuilds a registered
+        system; a system with fields that are not plain values (functions)
+        overrides this with the plain ones.
+        """
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @property
     def title(self) -> str:
@@ -279,6 +300,34 @@ class System:
         if not with_jacobians:
             return self.vector_field(x, u), None, None
         return self.vector_field(x, u), self.jacobian(x, u), self.action_jacobian(x, u)
+
+    def equations(self, action_tangent: bool = False):
+        """``field(x, u, with_jacobians)`` for one step, computing ``dF/du`` only when asked.
+
+        A system that writes :meth:`dynamics` computes all three at once (its
+        shared intermediates make ``dF/du`` nearly free); one that writes
+        :meth:`vector_field` and :meth:`jacobian` gets :meth:`action_jacobian`
+        called only when ``action_tangent`` is true, so state spectra
+        (:func:`lyapest.model_spectrum`) need no action Jacobian.
+
+        Parameters
+        ----------
+        action_tangent : bool, default=False
+            Whether the caller needs ``dF/du``.
+
+        Returns
+        -------
+        callable
+            ``field(x, u, with_jacobians) -> (F, dF/dx, dF/du)``; ``dF/du`` is
+            ``None`` unless asked for (or free).
+        """
+        if action_tangent or type(self).dynamics is not System.dynamics:
+            return self.dynamics
+        return self._state_dynamics
+
+    def _state_dynamics(self, x, u, with_jacobians=False):
+        f = self.vector_field(x, u)
+        return f, (self.jacobian(x, u) if with_jacobians else None), None
 
     # -- the control-step map -----------------------------------------------
     def step(self, states, action=None) -> np.ndarray:
@@ -409,7 +458,7 @@ class FlowSystem(System):
         a_total = b_total = None
         for _ in range(self.substeps):
             x, a, b = rk4_step(
-                self.dynamics,
+                self.equations(action_tangent),
                 x,
                 u,
                 h,
@@ -430,8 +479,7 @@ class MapSystem(System):
     is_flow: ClassVar[bool] = False
 
     def _step(self, x, u, tangent, action_tangent):
-        f, a, b = self.dynamics(x, u, tangent or action_tangent)
-        return f, a, b
+        return self.equations(action_tangent)(x, u, tangent or action_tangent)
 
 
 def instantiate(cls: type[System], params: Mapping, label: str) -> System:
