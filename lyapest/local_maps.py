@@ -12,7 +12,8 @@ Jacobian of the ``evolution_steps``-step map at the query, ``B`` its action
 Jacobian and ``s_q + c`` the successor. With ``order`` 2 or 3 the higher
 monomials absorb the curvature of the map over the neighbourhood, so that the
 linear part is the Jacobian at the query itself rather than a secant slope
-over the neighbourhood (Brown, Bryant & Abarbanel 1991).
+over the neighbourhood (Brown, Bryant & Abarbanel 1991). Discrete actions
+(:mod:`lyapest.discrete_actions`) are matched exactly instead: ``B`` is NaN.
 
 Everything is batched over queries: neighbour arrays of shape (batch, k, d)
 and one batched solve of the normal equations.
@@ -32,16 +33,22 @@ from functools import partial
 from math import comb
 
 import numpy as np
-from scipy.spatial import cKDTree
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from lyapest.conventions import wrap_periodic
+from lyapest.coordinate_checks import CHECK_MODES, check_coordinates
 from lyapest.dataset import TrajectoryDataset
-from lyapest.lstsq import centred_lstsq, polynomial_features
-from lyapest.neighbours import GhostTree, to_box
+from lyapest.discrete_actions import (
+    ACTION_KINDS,
+    action_values,
+    check_group_sizes,
+    match_actions,
+    query_actions,
+)
+from lyapest.lstsq import KERNELS, centred_lstsq, polynomial_features
+from lyapest.neighbours import GroupedSearch, to_box
 from lyapest.validation import (
-    as_actions,
     as_states,
     check_int,
     check_option,
@@ -50,32 +57,6 @@ from lyapest.validation import (
 )
 
 __all__ = ["LocalLinearMaps", "LocalFit", "KERNELS", "default_n_neighbors"]
-
-
-def _uniform(r):
-    return np.ones_like(r)
-
-
-def _tricube(r):
-    return np.clip(1.0 - r**3, 0.0, None) ** 3
-
-
-def _epanechnikov(r):
-    return np.clip(1.0 - r**2, 0.0, None)
-
-
-def _gaussian(r):
-    # Bandwidth = half the neighbourhood radius: the farthest neighbour keeps e^-2.
-    return np.exp(-2.0 * r**2)
-
-
-#: Kernel weights as functions of ``distance / neighbourhood radius`` in ``[0, 1]``.
-KERNELS = {
-    "uniform": _uniform,
-    "tricube": _tricube,
-    "epanechnikov": _epanechnikov,
-    "gaussian": _gaussian,
-}
 
 
 def _check_scale(value, name: str) -> None:
@@ -100,6 +81,8 @@ PARAM_CHECKS = {
     "max_condition": partial(check_real, low=1.0, low_inclusive=False),
     "on_degenerate": partial(check_option, options=("warn", "raise", "ignore")),
     "chunk_size": partial(check_int, low=1),
+    "check_coordinates": partial(check_option, options=CHECK_MODES),
+    "action_kind": partial(check_option, options=ACTION_KINDS),
 }
 
 
@@ -146,7 +129,9 @@ class LocalFit:
     A : ndarray of shape (batch, n, n)
         State Jacobian of the ``evolution_steps``-step map.
     B : ndarray of shape (batch, n, m)
-        Action Jacobian (``m = 0`` for an autonomous series).
+        Action Jacobian (``m = 0`` for an autonomous series). NaN with
+        discrete actions (``LocalLinearMaps.discrete_actions_``): neighbours
+        share the query's action, so the data cannot identify it.
     prediction : ndarray of shape (batch, n)
         Predicted successor ``evolution_steps`` steps later (periodic
         coordinates wrapped).
@@ -216,7 +201,8 @@ class LocalLinearMaps(BaseEstimator):
         thin, contracting direction of an attractor) towards zero slope.
     scale : "std", None or array_like of shape (n + m,), default="std"
         Per-coordinate scale of ``(state, action)`` for the neighbour search:
-        the standard deviation of the data, none, or given values.
+        the standard deviation of the data, none, or given values (the action
+        entries are unused with discrete actions).
     max_condition : float, default=1e8
         Neighbourhoods whose design is worse conditioned are flagged degenerate.
     on_degenerate : {"warn", "raise", "ignore"}, default="warn"
@@ -224,6 +210,23 @@ class LocalLinearMaps(BaseEstimator):
         (they are flagged in :class:`LocalFit` in every case).
     chunk_size : int, default=4096
         Queries processed together (memory ``~ chunk_size k p``).
+    check_coordinates : {"raise", "warn", "ignore"}, default="raise"
+        What :meth:`fit` does about state coordinates that give silently wrong
+        Jacobians (:mod:`lyapest.coordinate_checks`): pairs on the unit circle
+        (an angle given as its cosine and sine) and undeclared periodic
+        coordinates (values within a width of 2π or 360 that jump by about it).
+        ``"raise"``: :class:`~lyapest.coordinate_checks.CoordinateError`;
+        ``"warn"``: :class:`~lyapest.coordinate_checks.CoordinateWarning`;
+        ``"ignore"``: no check. The message shows the fix.
+    action_kind : {"auto", "continuous", "discrete"}, default="auto"
+        ``"discrete"``: neighbours are matched on the action exactly, the state
+        map is fitted per recorded action value (regressors: the state only),
+        the action Jacobian ``B`` is NaN (unidentifiable) and queries must use
+        a recorded action value (:mod:`lyapest.discrete_actions`).
+        ``"auto"``: discrete when the transitions' actions take at most
+        :data:`~lyapest.discrete_actions.MAX_DISCRETE_VALUES` (16) distinct
+        values. ``"continuous"``: actions are regressors like the state. The
+        default ``n_neighbors`` is that of ``n + m`` coordinates either way.
 
     Attributes
     ----------
@@ -239,7 +242,14 @@ class LocalLinearMaps(BaseEstimator):
     scale_ : ndarray of shape (n + m,)
         Scale of each coordinate in the neighbour search.
     tree_ : scipy.spatial.cKDTree
-        Over the scaled, wrapped ``(state, action)`` of the usable samples.
+        Over the scaled, wrapped ``(state, action)`` of the usable samples
+        (the state only, with discrete actions).
+    discrete_actions_ : bool
+        Whether neighbours are matched on the action exactly.
+    action_values_ : ndarray of shape (n_values, m) or None
+        The recorded action values with discrete actions, else None.
+    n_features_ : int
+        Regressors of the local fits: ``n + m``, or ``n`` with discrete actions.
     n_samples_fit_ : int
         Samples with a successor ``evolution_steps`` later (tree size).
 
@@ -272,6 +282,8 @@ class LocalLinearMaps(BaseEstimator):
         max_condition: float = 1e8,
         on_degenerate: str = "warn",
         chunk_size: int = 4096,
+        check_coordinates: str = "raise",
+        action_kind: str = "auto",
     ) -> None:
         self.n_neighbors = n_neighbors
         self.order = order
@@ -283,6 +295,8 @@ class LocalLinearMaps(BaseEstimator):
         self.max_condition = max_condition
         self.on_degenerate = on_degenerate
         self.chunk_size = chunk_size
+        self.check_coordinates = check_coordinates
+        self.action_kind = action_kind
 
     # -- fitting --------------------------------------------------------------
     def fit(self, dataset: TrajectoryDataset, y=None) -> LocalLinearMaps:
@@ -297,6 +311,12 @@ class LocalLinearMaps(BaseEstimator):
         Returns
         -------
         self
+
+        Raises
+        ------
+        CoordinateError
+            With ``check_coordinates="raise"``, for embedded angles or
+            undeclared periodic coordinates (the message shows the fix).
         """
         if not isinstance(dataset, TrajectoryDataset):
             raise ValueError(
@@ -304,10 +324,16 @@ class LocalLinearMaps(BaseEstimator):
                 "with TrajectoryDataset.from_arrays(states, actions, dt=...)"
             )
         validate_params(self.get_params(), self.param_checks)
+        check_coordinates(dataset, self.check_coordinates)
+        values = action_values(dataset, self.action_kind)
         n, m = dataset.state_dim, dataset.action_dim
-        d = n + m
+        d = n + m if values is None else n
         p = n_coefficients(d, self.order)
-        k = default_n_neighbors(d, self.order) if self.n_neighbors is None else self.n_neighbors
+        # Discrete actions keep the neighbourhood of the full (n + m) fit: on Acrobot
+        # data the state-only default (fewer neighbours) ranked SuPLE worse.
+        k = self.n_neighbors
+        if k is None:
+            k = default_n_neighbors(n + m, self.order)
         if k <= p:
             raise ValueError(
                 f"n_neighbors={k} must exceed the fit dimension {p} "
@@ -336,7 +362,7 @@ class LocalLinearMaps(BaseEstimator):
                 "fit needs; the recording is constant or stuck: record data that move"
             )
         periods = dataset.period_array
-        features = np.hstack([trans.states, trans.actions])
+        features = trans.states if values is not None else np.hstack([trans.states, trans.actions])
         if isinstance(self.scale, str):
             scale = features.std(axis=0)
             # A periodic coordinate spread over its whole circle has std ~ p / sqrt(12).
@@ -345,11 +371,12 @@ class LocalLinearMaps(BaseEstimator):
             scale = np.ones(d)
         else:
             scale = np.asarray(self.scale, dtype=float)
-            if scale.shape != (d,):
+            if scale.shape != (n + m,):
                 raise ValueError(
-                    f"scale must have one entry per state and action coordinate ({d}), "
+                    f"scale must have one entry per state and action coordinate ({n + m}), "
                     f"got shape {scale.shape}"
                 )
+            scale = scale[:d]
         box = np.zeros(d)
         box[:n] = periods / scale[:n]
         z = to_box(features, scale, box)
@@ -362,8 +389,14 @@ class LocalLinearMaps(BaseEstimator):
         self.periods_ = periods
         self.scale_ = scale
         self.boxsize_ = box
-        self.tree_ = cKDTree(z, boxsize=box if np.any(box > 0) else None)
-        self._search = GhostTree(z, box, self.tree_) if np.any(box > 0) else None
+        self.discrete_actions_ = values is not None
+        self.action_values_ = values
+        group = None
+        if values is not None:  # one neighbour search per action value
+            group = match_actions(trans.actions, values, "recorded action")
+            check_group_sizes(group, values, k)
+        self._search = GroupedSearch(z, box, group, None if values is None else len(values))
+        self.tree_ = self._search.tree
         self.n_samples_fit_ = trans.index.size
         self._z = z
         self._states = trans.states
@@ -391,8 +424,33 @@ class LocalLinearMaps(BaseEstimator):
     def _check_queries(self, states, actions):
         check_is_fitted(self, "tree_")
         x, single = as_states(states, self.state_dim_)
-        u = as_actions(actions, x.shape[0], self.action_dim_, "actions")
-        return x, u, single
+        return x, self.query_actions(actions, x.shape[0], "actions"), single
+
+    def query_actions(self, actions, batch: int, name: str = "action") -> np.ndarray:
+        """The actions of a batch of queries, checked against what the data recorded.
+
+        Parameters
+        ----------
+        actions : array_like of shape (m,) or (batch, m), or None
+        batch : int
+        name : str, default="action"
+            Argument name for error messages.
+
+        Returns
+        -------
+        ndarray of shape (batch, m)
+            ``None`` is zero; with discrete actions zero only where it is an
+            unambiguous recorded value
+            (:func:`~lyapest.discrete_actions.default_action`).
+
+        Raises
+        ------
+        ValueError
+            With discrete actions, for an action that is not a recorded value or
+            an ambiguous default.
+        """
+        check_is_fitted(self, "tree_")
+        return query_actions(actions, batch, self.action_dim_, self.action_values_, name)
 
     # -- queries --------------------------------------------------------------
     def local_fit(
@@ -467,21 +525,16 @@ class LocalLinearMaps(BaseEstimator):
             raise ValueError(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=3)
 
-    def _neighbours(self, zq, episode, time):
-        """Indices and distances of the k nearest usable neighbours, shape (batch, k)."""
+    def _neighbours(self, zq, episode, time, group=None):
+        """Indices and distances of the k nearest usable neighbours, shape (batch, k).
+
+        ``group``: index of each query's action value (discrete actions only).
+        """
         k = self.n_neighbors_
         w = self.theiler_window
         use_theiler = episode is not None and w is not None
-        n_query = min(k + (2 * w + 1 if use_theiler else 0), self.n_samples_fit_)
-        search = self.tree_ if self._search is None else self._search
-        # Queries cell by cell (unit cells of the scaled coordinates) walk the same
-        # branches of the tree one after another: about 1.4x faster than in random order.
-        order = np.lexsort(np.floor(zq).T[::-1])
-        dist = np.empty((len(zq), n_query))
-        idx = np.empty((len(zq), n_query), dtype=np.intp)
-        found = search.query(zq[order], k=n_query)
-        dist[order] = found[0].reshape(len(zq), n_query)
-        idx[order] = found[1].reshape(len(zq), n_query)
+        n_query = min(k + (2 * w + 1 if use_theiler else 0), self._search.min_group_size)
+        dist, idx = self._search.query(zq, n_query, group)
         if not use_theiler:
             return dist[:, :k], idx[:, :k]
         excluded = (self._episode[idx] == episode[:, None]) & (
@@ -498,8 +551,13 @@ class LocalLinearMaps(BaseEstimator):
 
     def _fit_chunk(self, x, u, episode, time) -> LocalFit:
         n, d = self.state_dim_, self.n_features_
-        zq = to_box(np.hstack([x, u]), self.scale_, self.boxsize_)
-        dist, idx = self._neighbours(zq, episode, time)
+        if self.discrete_actions_:
+            group = match_actions(u, self.action_values_, "actions")
+            zq = to_box(x, self.scale_, self.boxsize_)
+        else:
+            group = None
+            zq = to_box(np.hstack([x, u]), self.scale_, self.boxsize_)
+        dist, idx = self._neighbours(zq, episode, time, group)
         radius = dist[:, -1]
         h = np.maximum(radius, np.finfo(float).tiny)
 
@@ -535,9 +593,13 @@ class LocalLinearMaps(BaseEstimator):
         degenerate = (radius <= 0) | ~(condition <= self.max_condition)
 
         slopes = coef[:, :d, :].transpose(0, 2, 1) / (h[:, None, None] * self.scale_)
+        if self.discrete_actions_:  # every neighbour has the query's action
+            b = np.full((len(x), n, self.action_dim_), np.nan)
+        else:
+            b = slopes[:, :, n:]
         return LocalFit(
             A=slopes[:, :, :n],
-            B=slopes[:, :, n:],
+            B=b,
             prediction=self._wrap_state(x + intercept),
             residual=residual,
             relative_residual=relative,
@@ -610,7 +672,13 @@ class LocalLinearMaps(BaseEstimator):
         if not isinstance(ds, TrajectoryDataset):
             raise ValueError(f"expected a TrajectoryDataset, got {type(ds).__name__}")
         index = np.arange(ds.n_samples) if self.is_fit_dataset(ds) else None
-        return self.local_fit(ds.states, ds.actions, sample_index=index)
+        actions = ds.actions
+        if self.discrete_actions_:
+            # An episode's last action is never applied (often padding): use the one before.
+            last = np.flatnonzero(ds.steps_left() == 0)
+            actions = actions.copy()
+            actions[last] = actions[last - 1]
+        return self.local_fit(ds.states, actions, sample_index=index)
 
     def is_fit_dataset(self, ds: TrajectoryDataset) -> bool:
         """Whether ``ds`` holds the same samples as the fitted dataset.

@@ -30,9 +30,8 @@ def test_gym_pendulum_example(capsys):
     assert "Spearman" in capsys.readouterr().out
 
 
-# Acrobot-v1's three torques make every local fit's action column degenerate (issue 18,
-# item 4: discrete actions); the state Jacobians, which the spectra use, are not.
-@pytest.mark.filterwarnings("ignore:.*neighbourhoods are degenerate:RuntimeWarning")
+# Acrobot-v1's three torques are matched exactly (discrete actions): no fit is
+# flagged degenerate, so no warning (pytest turns warnings into errors).
 def test_gym_acrobot_example(capsys):
     pytest.importorskip("gymnasium")
     rho = _load("gym_acrobot").main(8000, n_test=1000)

@@ -309,14 +309,14 @@ def compare(
     timing["fit"] = time.perf_counter() - t0
     maps = getattr(est, "maps_", None)
     order = getattr(est, "order_", None)
-    # Coverage counts neighbours as the estimator does; an estimator without a
-    # neighbourhood gets the default one of the data's dimension.
-    k_fit = (
-        maps.n_neighbors_
-        if maps is not None
-        else default_n_neighbors(n_features, auto_order(n_features))
-    )
-    p = None if order is None else n_coefficients(n_features, order)
+    # Coverage counts neighbours as the estimator does, and the fit's dimension is
+    # the fitted maps' own (discrete actions are matched, not regressed on); an
+    # estimator without a neighbourhood gets the default one of the data's dimension.
+    if maps is not None:
+        k_fit, p = maps.n_neighbors_, maps.n_coefficients_
+    else:
+        k_fit = default_n_neighbors(n_features, auto_order(n_features))
+        p = None if order is None else n_coefficients(n_features, order)
     coverage = Coverage(train, k_fit, coverage_quantile)
 
     # -- held-out states ---------------------------------------------------------------
