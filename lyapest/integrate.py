@@ -1,8 +1,9 @@
-"""Classical fourth-order Runge–Kutta step, with its exact tangent map.
+"""The integrators of lyapest: one RK4 step and one explicit Euler step, with exact tangents.
 
-This is the only integrator in lyapest. Every flow system and every tangent
-propagation goes through :func:`rk4_step`, so the state and its Jacobian are
-always advanced by the same discrete map.
+Every flow system and every tangent propagation goes through
+:func:`rk4_step` (or, for a system that asks for it, :func:`euler_step`), so
+the state and its Jacobian are always advanced by the same discrete map.
+:data:`INTEGRATORS` names them for :class:`lyapest.systems.FlowSystem`.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["rk4_step"]
+__all__ = ["rk4_step", "euler_step", "INTEGRATORS"]
 
 #: ``field(x, u, with_jacobians)`` -> ``(dx, A, B)``; ``A``/``B`` may be ``None``
 #: when ``with_jacobians`` is false.
@@ -97,3 +98,48 @@ def _chain(a: np.ndarray, d: np.ndarray, c: float) -> np.ndarray:
     out *= c
     out += a
     return out
+
+
+def euler_step(
+    field: FieldWithJacobians,
+    x: np.ndarray,
+    u: np.ndarray,
+    h: float,
+    *,
+    tangent: bool = False,
+    action_tangent: bool = False,
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """Advance ``x' = F(x, u)`` by one explicit Euler step ``x + h F(x, u)``.
+
+    First order and not energy-conserving (it pumps energy into an undamped
+    oscillator): it exists because published RL tasks step their robots
+    this way (the SuPLE authors' double pendulum), and a task that does
+    must have its spectra taken of the same map.
+
+    Parameters
+    ----------
+    field, x, u, h, tangent, action_tangent
+        As for :func:`rk4_step`.
+
+    Returns
+    -------
+    x_next : ndarray of shape (batch, n)
+    dx_next_dx : ndarray of shape (batch, n, n) or None
+        ``I + h dF/dx``, the exact Jacobian of the Euler map.
+    dx_next_du : ndarray of shape (batch, n, m) or None
+        ``h dF/du``.
+    """
+    need = tangent or action_tangent
+    f, a, b = field(x, u, need)
+    x_next = x + h * f
+    dx = du = None
+    if tangent:
+        dx = h * a
+        dx += np.eye(x.shape[-1])
+    if action_tangent:
+        du = h * b
+    return x_next, dx, du
+
+
+#: The integrators by name, as :attr:`lyapest.systems.FlowSystem.integrator` names them.
+INTEGRATORS = {"rk4": rk4_step, "euler": euler_step}

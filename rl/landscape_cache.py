@@ -164,7 +164,12 @@ class PeriodicGridInterpolator:
 
 
 def _system_parameters(system: System) -> dict:
-    return {f.name: getattr(system, f.name) for f in fields(system)}
+    params = {f.name: getattr(system, f.name) for f in fields(system)}
+    # RK4 systems keep the keys they had before FlowSystem.integrator existed,
+    # so caches built then stay valid; any other integrator is part of the key.
+    if params.get("integrator") == "rk4":
+        del params["integrator"]
+    return params
 
 
 def landscape_key(

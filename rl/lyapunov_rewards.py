@@ -10,6 +10,7 @@ the reward table and the sources are described in :mod:`rl.rewards`.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import tempfile
 from collections.abc import Mapping
@@ -97,6 +98,9 @@ class LandscapeReward(Reward):
         A fitted estimator (:class:`lyapest.SpectrumEstimator`) of the same
         spectra without the grid, for :meth:`direct`; default the model,
         :class:`lyapest.ModelEstimator` over ``horizon``.
+    base : float, optional
+        Log base of the reward's exponents (2: bits/s); ``None``: nat/s. The
+        interpolator's values are in this unit.
     """
 
     def __init__(
@@ -108,6 +112,7 @@ class LandscapeReward(Reward):
         grid,
         source: str = "model",
         estimator: SpectrumEstimator | None = None,
+        base: float | None = None,
     ) -> None:
         super().__init__(system)
         self.kind = _check_kind(kind)
@@ -115,6 +120,7 @@ class LandscapeReward(Reward):
         self.horizon = horizon
         self.grid = grid
         self.source = source
+        self.base = base
         self.estimator = estimator or ModelEstimator(system, horizon).fit()
 
     @property
@@ -134,6 +140,8 @@ class LandscapeReward(Reward):
         cache_dir: str | os.PathLike | None = None,
         executor=None,
         progress: bool = False,
+        base: float | None = None,
+        landscape_params: Mapping | None = None,
     ) -> LandscapeReward:
         """The model-based reward through a cached landscape.
 
@@ -157,6 +165,12 @@ class LandscapeReward(Reward):
             Computes a missing landscape in parallel.
         progress : bool, default=False
             A progress bar while computing a missing landscape.
+        base : float, optional
+            Log base of the exponents (2: bits/s, the authors'); default nat/s.
+        landscape_params : mapping, optional
+            Parameters of ``system`` that differ for the landscape (e.g.
+            ``{"substeps": 100}``: finer integration steps than the
+            environment's; the control step ``dt`` must stay).
 
         Returns
         -------
@@ -165,10 +179,12 @@ class LandscapeReward(Reward):
         _check_kind(kind)
         horizon = _horizon_steps(system, horizon_seconds)
         grid = tasks.grids(system)[0] if grid is None else grid
+        model = _landscape_system(system, landscape_params)
         land = cached_model_landscape(
-            system, horizon, grid, cache_dir=cache_dir, executor=executor, progress=progress
+            model, horizon, grid, cache_dir=cache_dir, executor=executor, progress=progress
         )
-        return cls._from_landscape(system, kind, land, grid, method, "model", None)
+        estimator = ModelEstimator(model, horizon).fit()
+        return cls._from_landscape(system, kind, land, grid, method, "model", estimator, base)
 
     @classmethod
     def from_dataset(
@@ -183,6 +199,7 @@ class LandscapeReward(Reward):
         method: str = "linear",
         cache_dir: str | os.PathLike | None = None,
         progress: bool = False,
+        base: float | None = None,
     ) -> LandscapeReward:
         """The reward estimated from recorded data only, through a cached landscape.
 
@@ -194,7 +211,7 @@ class LandscapeReward(Reward):
             The recorded transitions, a ``.npz``/``.csv`` file of them or a
             built-in dataset's name (:func:`lyapest.datasets.resolve_dataset`),
             recorded every ``system.dt``.
-        kind, horizon_seconds, grid, method, cache_dir, progress
+        kind, horizon_seconds, grid, method, cache_dir, progress, base
             As for :meth:`from_model`.
         estimator_params : mapping, optional
             Parameters of :class:`lyapest.SampleLyapunov`
@@ -227,16 +244,16 @@ class LandscapeReward(Reward):
         # recorded samples wait for their first use (a cached landscape needs none).
         direct = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
         return cls._from_landscape(
-            system, kind, land, grid, method, "dataset", direct.fit(dataset)
+            system, kind, land, grid, method, "dataset", direct.fit(dataset), base
         )
 
     @classmethod
     def _from_landscape(
-        cls, system, kind, land, grid, method, source, estimator
+        cls, system, kind, land, grid, method, source, estimator, base=None
     ) -> LandscapeReward:
-        values = land.values("suple" if kind == "suple" else "max_le")
+        values = land.values("suple" if kind == "suple" else "max_le") * _unit(base)
         interp = PeriodicGridInterpolator(land.axes, values, land.dims, system.periods, method)
-        return cls(system, kind, interp, land.horizon, grid, source, estimator)
+        return cls(system, kind, interp, land.horizon, grid, source, estimator, base)
 
     @property
     def horizon_seconds(self) -> float:
@@ -262,7 +279,8 @@ class LandscapeReward(Reward):
         """
         x, _ = as_states(states, self.system.state_dim)
         spectra = self.estimator.spectrum(x, horizon=self.horizon)
-        return suple(spectra) if self.kind == "suple" else max_le(spectra)
+        values = suple(spectra) if self.kind == "suple" else max_le(spectra)
+        return values * _unit(self.base)
 
     def check_interpolation(self, n_states: int = 1000, seed: int = 0) -> InterpolationCheck:
         """Compare the interpolated reward with :meth:`direct` at random states.
@@ -327,6 +345,8 @@ class OnlineLandscapeReward(Reward):
         Parameters of :class:`lyapest.SampleLyapunov`.
     method : str, default="linear"
         Interpolation method.
+    base : float, optional
+        Log base of the exponents (2: bits/s); default nat/s.
 
     Attributes
     ----------
@@ -363,9 +383,11 @@ class OnlineLandscapeReward(Reward):
         grid: str | int | Mapping | None = None,
         estimator_params: Mapping | None = None,
         method: str = "linear",
+        base: float | None = None,
     ) -> None:
         super().__init__(system)
         self.kind = _check_kind(kind)
+        self.base = base
         self.horizon = _horizon_steps(system, horizon_seconds)
         self.grid = tasks.grids(system)[1] if grid is None else grid
         grid_box(system, self.grid)  # a bad grid fails here, not at the first refit
@@ -411,6 +433,7 @@ class OnlineLandscapeReward(Reward):
                 estimator_params=self.estimator_params,
                 method=self.method,
                 cache_dir=tmp,
+                base=self.base,
             )
         self.n_fits += 1
         self.n_transitions = dataset.n_transitions
@@ -432,6 +455,31 @@ def _check_kind(kind: str) -> str:
     if kind not in LYAPUNOV_REWARDS:
         raise ValueError(f"kind={kind!r} must be 'suple' or 'maxle'")
     return kind
+
+
+def _unit(base: float | None) -> float:
+    """Factor from nat to the unit of ``base`` (1 for the natural log)."""
+    if base is None:
+        return 1.0
+    if not (np.isfinite(base) and base > 1):
+        raise ValueError(f"base={base!r} must be a number > 1 (2 for bits) or None")
+    return 1.0 / np.log(base)
+
+
+def _landscape_system(system: System, params: Mapping | None) -> System:
+    """``system`` with ``params`` replaced, the same control step."""
+    if not params:
+        return system
+    params = dict(params)
+    if "dt" in params and params["dt"] != system.dt:
+        raise ValueError(
+            f"landscape_params dt={params['dt']!r} must be the system's control step "
+            f"{system.dt!r}: the horizon counts control steps"
+        )
+    try:
+        return dataclasses.replace(system, **params)
+    except TypeError as exc:
+        raise ValueError(f"bad landscape_params for {system.name}: {exc}") from None
 
 
 def _horizon_steps(system: System, horizon_seconds: float | None) -> int:

@@ -63,6 +63,7 @@ from __future__ import annotations
 import inspect
 import math
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from typing import ClassVar
 
 import numpy as np
@@ -169,21 +170,38 @@ class QuadraticReward(Reward):
     ----------
     system : System
     velocity_weight : float, default=0.1
-        Weight of the squared velocities (coordinates named ``*_dot``).
+        Weight of the squared velocities.
     action_weight : float, default=0.001
         Weight of the squared normalised actions.
+    velocities : sequence of str, optional
+        The velocity coordinates that are weighted; default every coordinate
+        named ``*_dot`` (the authors' cart-pole weighs only ``theta_dot``).
     """
 
     name = "quadratic"
 
     def __init__(
-        self, system: System, velocity_weight: float = 0.1, action_weight: float = 0.001
+        self,
+        system: System,
+        velocity_weight: float = 0.1,
+        action_weight: float = 0.001,
+        velocities: Sequence[str] | None = None,
     ) -> None:
         super().__init__(system)
         self.velocity_weight = check_real(velocity_weight, "velocity_weight", 0)
         self.action_weight = check_real(action_weight, "action_weight", 0)
         upright_error(system, np.zeros(system.state_dim))  # fails early without an upright
-        self._velocity = np.array([n.endswith("_dot") for n in system.state_names])
+        names = system.state_names
+        if velocities is None:
+            self._velocity = np.array([n.endswith("_dot") for n in names])
+        else:
+            unknown = sorted(set(velocities) - set(names))
+            if unknown:
+                raise ValueError(
+                    f"velocities={list(velocities)!r}: {', '.join(unknown)} not coordinates "
+                    f"of {system.name} ({', '.join(names)})"
+                )
+            self._velocity = np.array([n in velocities for n in names])
 
     def _evaluate(self, x, a):
         d = upright_error(self.system, x)
@@ -196,27 +214,53 @@ class QuadraticReward(Reward):
 
 
 class SparseReward(Reward):
-    """``1`` within ``tolerance`` of upright (:func:`upright_error`), else ``0``.
+    """``1`` near upright, else ``0``.
+
+    Two forms: within ``tolerance`` of upright (:func:`upright_error`), or,
+    with ``cosines``, where ``Σ_k cos(c_k · (s - upright)) >= K - margin``
+    for ``K`` rows ``c_k`` (the authors' form: for one link ``cos d >= 0.999``,
+    i.e. ``d <= 0.0447`` rad).
 
     Parameters
     ----------
     system : System
     tolerance : float, default=0.2
         Radius in rad of the rewarded region around upright.
+    cosines : array_like of shape (K, n), optional
+        Rows of the angle combinations whose cosines are summed (offsets from
+        upright, wrapped).
+    margin : float, default=0.001
+        With ``cosines``: how far below ``K`` the sum may fall.
     """
 
     name = "sparse"
 
-    def __init__(self, system: System, tolerance: float = 0.2) -> None:
+    def __init__(
+        self, system: System, tolerance: float = 0.2, cosines=None, margin: float = 0.001
+    ) -> None:
         super().__init__(system)
         tol = float(tolerance)
         if not (math.isfinite(tol) and 0 < tol < np.pi):
             raise ValueError(f"tolerance={tolerance!r} must be in (0, pi) rad")
         self.tolerance = tol
         upright_error(system, np.zeros(system.state_dim))
+        self.cosines = None
+        if cosines is not None:
+            rows = np.atleast_2d(np.asarray(cosines, dtype=float))
+            if rows.shape[1] != system.state_dim:
+                raise ValueError(
+                    f"cosines has {rows.shape[1]} columns; {system.name} has "
+                    f"{system.state_dim} state coordinates"
+                )
+            self.cosines = rows
+        self.margin = check_real(margin, "margin", 0)
 
     def _evaluate(self, x, a):
-        return (upright_error(self.system, x) < self.tolerance).astype(float)
+        if self.cosines is None:
+            return (upright_error(self.system, x) < self.tolerance).astype(float)
+        offset = self.system.wrap(x - self.system.upright)
+        total = np.cos(offset @ self.cosines.T).sum(axis=1)
+        return (total >= len(self.cosines) - self.margin).astype(float)
 
 
 def make_reward(name: str, system: System, *, source: str | None = None, **options) -> Reward:

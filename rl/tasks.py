@@ -25,14 +25,16 @@ does it for a robot defined inside the test.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
 from lyapest import systems
 from lyapest.datasets import EPISODE_STEPS, REST_NOISE, SUBSTEPS
 from lyapest.systems import System, SystemFacts
+from rl.profiles import DEFAULT_PROFILE, LyapunovForm, TaskProfile
 
 __all__ = [
     "Task",
@@ -78,6 +80,9 @@ class Task:
         Test error in rad of a scripted controller that solves the task from
         rest on all test trajectories, drawn by ``suple table`` as what a good
         policy reaches (most of it the unavoidable swing-up time).
+    profiles : mapping of str to TaskProfile, optional
+        The task's profiles (:mod:`rl.profiles`) by name. A ``"physical"``
+        profile is built from the fields above unless one is given.
 
     Attributes
     ----------
@@ -99,6 +104,50 @@ class Task:
     substeps: int = SUBSTEPS
     episode_steps: int = EPISODE_STEPS
     rest_noise: float = REST_NOISE
+    profiles: Mapping[str, TaskProfile] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        profiles = dict(self.profiles)
+        if DEFAULT_PROFILE not in profiles:
+            profiles = {DEFAULT_PROFILE: self._physical_profile(), **profiles}
+        for name, profile in profiles.items():
+            if profile.name != name:
+                raise ValueError(f"profiles[{name!r}] is named {profile.name!r}")
+        object.__setattr__(self, "profiles", MappingProxyType(profiles))
+
+    def _physical_profile(self) -> TaskProfile:
+        """Today's task: rest starts, RK4 with ``substeps``, the system's own limits."""
+        facts = systems.get(self.system).facts
+        return TaskProfile(
+            DEFAULT_PROFILE,
+            self.system,
+            dt=facts.control_dt or 0.1,  # a missing fact fails in register(), by name
+            substeps=self.substeps,
+            action_limit=facts.action_limit or 1.0,
+            rest_noise=self.rest_noise,
+            episode_steps=self.episode_steps,
+            lyapunov=LyapunovForm(grid=self.reward_grid, online_grid=self.online_grid),
+            dataset=f"{self.system}-rest",
+            reference_controller=self.reference_controller,
+            reference_test_error=self.reference_test_error,
+            description="rest starts, RK4 (10 substeps), no clipping, the system's limits",
+        )
+
+    def profile(self, name: str | None = None) -> TaskProfile:
+        """A profile of the task by name (default ``"physical"``).
+
+        Raises
+        ------
+        ValueError
+            For an unknown name; the message lists the task's profiles.
+        """
+        key = DEFAULT_PROFILE if name is None else str(name).strip().lower()
+        if key not in self.profiles:
+            raise ValueError(
+                f"unknown profile {name!r} for {self.system}; valid profiles: "
+                f"{', '.join(self.profiles)}"
+            )
+        return self.profiles[key]
 
     @property
     def facts(self) -> SystemFacts:
@@ -157,6 +206,8 @@ def register(task: Task) -> Task:
     from gymnasium.envs.registration import registry
 
     task.make_system()  # a missing system or fact fails here, not at the first step
+    for profile in task.profiles.values():
+        profile.limit_arrays(profile.make_system())  # a bad variant or limit, too
     _TASKS[task.system] = task
     # Importing twice (or reloading) must not register twice: gymnasium warns then.
     if task.env_id not in registry:
@@ -208,6 +259,105 @@ def get(system: str | System) -> Task:
 # average for the pendulum (tests/rl/test_rewards.py); the double pendulum's
 # 31⁴ would cost minutes per refit, 15⁴ is a compromise. ``docs/rl.md`` lists
 # the interpolation errors (``benchmarks/bench_reward.py``).
+# The authors' tasks (GitHub phunguyen1195/TruncLE, Custom_envs/Custom_envs/envs/
+# *_le_v0.py; docs/rl.md, "Task profiles", has the line references). Their
+# rewards: log2 exponents read at the nearest point of a 41-point-per-coordinate
+# grid, landscapes of the free dynamics with small RK4 steps (400 x 1 ms for the
+# pendulum and the cart-pole, 200 x 10 ms for the double pendulum); their
+# sparse rewards are cosine sums against 1 - 0.001 per link; their pendulum
+# and cart-pole quadratic velocity weight is config.yml's alpha1.
+_PAPER_VELOCITY_WEIGHT = 0.020051244039549988
+_PAPER_SPARSE_MARGIN = 0.001
+_PAPER_DP_GRID = "41,theta1_dot=-4:4,theta2_dot=-4:4"
+
+PAPER_PENDULUM = TaskProfile(
+    "paper",
+    "pendulum",
+    dt=0.1,
+    substeps=1,  # one RK4 step of 0.1 s per control step
+    action_limit=1.25,  # action ±5, divided by 4 inside their RungeKutta
+    velocity_limits={"theta_dot": 8.0},
+    reset_centre=(0.0, 0.0),
+    reset_half_width=(math.pi / 64, 8.0),  # hanging ± pi/64, any speed up to 8 rad/s
+    random_centre=(0.0, 0.0),
+    random_half_width=(math.pi, 8.0),
+    lyapunov=LyapunovForm(
+        base=2.0,
+        method="nearest",
+        grid=41,
+        online_grid=41,
+        horizon_seconds=0.4,
+        landscape_params={"substeps": 100},
+    ),
+    quadratic={"velocity_weight": _PAPER_VELOCITY_WEIGHT, "action_weight": 0.0},
+    sparse={"cosines": [[1.0, 0.0]], "margin": _PAPER_SPARSE_MARGIN},
+    dataset="pendulum-paper",
+    reference_controller="rl.controllers:PendulumSwingUp",
+    description="the authors' pendulum: one RK4 step, rate clipped at 8 rad/s, random rates at reset",
+)
+PAPER_CARTPOLE = TaskProfile(
+    "paper",
+    "cartpole_paper",  # their hard-coded equations (reversed centrifugal force)
+    dt=0.1,
+    substeps=1,
+    action_limit=2.0,  # action ±8 / 4
+    velocity_limits={"theta_dot": 8.0},
+    position_limits={"x": 2.0},  # clamped, x_dot untouched: no wall
+    reset_centre=(0.0, 0.0, 0.0, 0.0),
+    reset_half_width=(2.0, 1.0, math.pi / 2, 8.0),  # pole anywhere in the lower half
+    random_centre=(0.0, 0.0, 0.0, 0.0),
+    random_half_width=(2.0, 1.0, math.pi, 8.0),
+    lyapunov=LyapunovForm(
+        base=2.0,
+        method="nearest",
+        grid=41,
+        online_grid=41,
+        horizon_seconds=0.4,
+        landscape_params={"substeps": 100},
+    ),
+    quadratic={
+        "velocity_weight": _PAPER_VELOCITY_WEIGHT,
+        "action_weight": 0.0,
+        "velocities": ["theta_dot"],  # -(theta^2 + alpha1 theta_dot^2): no cart terms
+    },
+    sparse={"cosines": [[0.0, 0.0, 1.0, 0.0]], "margin": _PAPER_SPARSE_MARGIN},
+    dataset="cartpole-paper",
+    reference_controller="rl.controllers:CartPoleSwingUp",
+    description="the authors' cart-pole: their equations, one RK4 step, x clamped at ±2 m",
+)
+PAPER_DOUBLE_PENDULUM = TaskProfile(
+    "paper",
+    "double_pendulum",
+    dt=0.1,
+    substeps=1,
+    integrator="euler",  # x + f dt + g dt u: one explicit Euler step of 0.1 s
+    action_limit=7.0,  # no division by 4 in their double pendulum
+    velocity_limits={"theta1_dot": 4.0, "theta2_dot": 1.0},
+    reset_centre=(0.0, 0.0, math.pi, 0.0),  # link 1 hanging, elbow folded
+    reset_half_width=(math.pi / 64, 4.0, math.pi / 64, 4.0),
+    random_centre=(0.0, 0.0, 0.0, 0.0),  # their close_to_goal mode
+    random_half_width=(math.pi, 4.0, math.pi, 4.0),
+    lyapunov=LyapunovForm(
+        base=2.0,
+        method="nearest",
+        grid=_PAPER_DP_GRID,
+        online_grid="15,theta1_dot=-4:4,theta2_dot=-4:4",  # theirs has no online source
+        horizon_seconds=2.0,
+        landscape_params={"integrator": "rk4", "substeps": 10},  # 200 RK4 steps of 10 ms
+    ),
+    # Their weights alpha1-alpha3 are unpublished: 1 on the elbow angle (the
+    # distance to upright), the pendulum's alpha1 on both rates.
+    quadratic={"velocity_weight": _PAPER_VELOCITY_WEIGHT, "action_weight": 0.0},
+    # sin(t1) + sin(t1 - t2) >= 1.999 in their angles: the elbow enters with
+    # the sign opposite to the tip's height (their code, kept as it is).
+    sparse={"cosines": [[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, -1.0, 0.0]], "margin": 0.001},
+    dataset="double_pendulum-paper",
+    reference_controller="rl.controllers:PaperAcrobotSwingUp",
+    description=(
+        "the authors' acrobot: 7 N·m, one explicit Euler step, rates clipped at 4 and 1 rad/s"
+    ),
+)
+
 # Scripted references (energy pump, then LQR near upright: rl.controllers)
 # solve the pendulum and the cart-pole from rest on all 5 test trajectories
 # with these test errors (docs/results/reference_controllers.md: 1.068, 0.665;
@@ -221,6 +371,7 @@ register(
         online_grid=101,
         reference_controller="rl.controllers:PendulumSwingUp",
         reference_test_error=1.07,
+        profiles={"paper": PAPER_PENDULUM},
     )
 )
 register(
@@ -232,6 +383,7 @@ register(
         online_grid=101,
         reference_controller="rl.controllers:CartPoleSwingUp",
         reference_test_error=0.67,
+        profiles={"paper": PAPER_CARTPOLE},
     )
 )
 register(
@@ -242,5 +394,6 @@ register(
         reward_grid=31,
         online_grid=15,
         reference_controller="rl.controllers:AcrobotSwingUp",  # solves 0/5 (see above)
+        profiles={"paper": PAPER_DOUBLE_PENDULUM},
     )
 )

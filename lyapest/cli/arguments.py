@@ -19,7 +19,7 @@ from lyapest.grid import parse_number
 from lyapest.systems.base import System
 
 # Parameters that change how a spectrum is computed, not which system it is.
-_NUMERICAL_PARAMS = {"dt", "substeps"}
+_NUMERICAL_PARAMS = {"dt", "substeps", "integrator"}
 
 
 # -- argument types ---------------------------------------------------------------

@@ -10,7 +10,7 @@ from __future__ import annotations
 # The benchmark zoo lives in its own namespace: systems.get("zoo.chua").
 from lyapest.systems import zoo
 from lyapest.systems.base import FlowSystem, MapSystem, System, SystemFacts, instantiate
-from lyapest.systems.cartpole import CartPole
+from lyapest.systems.cartpole import CartPole, PaperCartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
 from lyapest.systems.double_pendulum import DoublePendulum
 from lyapest.systems.linear import LinearFlow, LinearMap
@@ -23,6 +23,7 @@ __all__ = [
     "MapSystem",
     "Pendulum",
     "CartPole",
+    "PaperCartPole",
     "DoublePendulum",
     "Lorenz",
     "Rossler",
@@ -48,6 +49,7 @@ def register(cls: type[System]) -> type[System]:
 for _cls in (
     Pendulum,
     CartPole,
+    PaperCartPole,
     DoublePendulum,
     Lorenz,
     Rossler,

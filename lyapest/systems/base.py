@@ -36,7 +36,7 @@ from typing import ClassVar
 import numpy as np
 
 from lyapest.conventions import wrap_periodic
-from lyapest.integrate import rk4_step
+from lyapest.integrate import INTEGRATORS
 from lyapest.validation import as_actions, as_states
 
 __all__ = ["SystemFacts", "System", "FlowSystem", "MapSystem", "instantiate"]
@@ -390,11 +390,15 @@ class FlowSystem(System):
     dt : float
         Control step in seconds (the action is held constant over it).
     substeps : int
-        RK4 steps per control step (integration step ``dt / substeps``).
+        Integration steps per control step (integration step ``dt / substeps``).
+    integrator : {"rk4", "euler"}
+        The step of :mod:`lyapest.integrate`: classical RK4 (default) or
+        explicit Euler (only to reproduce tasks published with it).
     """
 
     is_flow: ClassVar[bool] = True
     substeps: int = 1
+    integrator: str = "rk4"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -403,12 +407,18 @@ class FlowSystem(System):
             raise ValueError(
                 f"{type(self).__name__}: substeps={s!r} must be a positive whole number"
             )
+        if self.integrator not in INTEGRATORS:
+            raise ValueError(
+                f"{type(self).__name__}: integrator={self.integrator!r} is unknown; "
+                f"valid: {', '.join(map(repr, INTEGRATORS))}"
+            )
 
     def _step(self, x, u, tangent, action_tangent):
         h = self.dt / self.substeps
+        step = INTEGRATORS[self.integrator]
         a_total = b_total = None
         for _ in range(self.substeps):
-            x, a, b = rk4_step(
+            x, a, b = step(
                 self.dynamics,
                 x,
                 u,

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -51,6 +51,9 @@ class CartPole(FlowSystem):
         upright_tolerance=0.2,
     )
     positive_params: ClassVar[tuple[str, ...]] = ("cart_mass", "pole_mass", "length")
+    #: Sign of the centrifugal force ``m l sin(θ) θ̇²`` on the cart: +1 is physics;
+    #: :class:`PaperCartPole` has -1.
+    centrifugal_sign: ClassVar[float] = 1.0
 
     cart_mass: float = 1.0
     pole_mass: float = 0.1
@@ -68,13 +71,14 @@ class CartPole(FlowSystem):
         theta, omega = x[:, 2], x[:, 3]
         s, c = np.sin(theta), np.cos(theta)
         mass = self._mass(c)
-        force = (u[:, 0] + m * l * s * omega**2, -m * g * l * s)
+        k = self.centrifugal_sign
+        force = (u[:, 0] + k * m * l * s * omega**2, -m * g * l * s)
         if not with_jacobians:
             return second_order_field(x, mass, force)
         dmass = {2: (0.0, -m * l * s, 0.0)}
         df1 = np.zeros_like(x)
-        df1[:, 2] = m * l * c * omega**2
-        df1[:, 3] = 2.0 * m * l * s * omega
+        df1[:, 2] = k * m * l * c * omega**2
+        df1[:, 3] = 2.0 * k * m * l * s * omega
         df2 = np.zeros_like(x)
         df2[:, 2] = -m * g * l * c
         du = (np.ones((x.shape[0], 1)), np.zeros((x.shape[0], 1)))
@@ -91,3 +95,42 @@ class CartPole(FlowSystem):
     def upright(self) -> np.ndarray:
         """Pole upright, cart at the origin, at rest."""
         return np.array([0.0, 0.0, np.pi, 0.0])
+
+
+@dataclass(frozen=True, eq=False)
+class PaperCartPole(CartPole):
+    r"""The cart-pole of the SuPLE authors' public code, with its reversed centrifugal force.
+
+    The authors' ``cartpole_le_v0.py`` (GitHub ``phunguyen1195/TruncLE``,
+    ``Custom_envs/Custom_envs/envs/cartpole_le_v0.py``, lines 77-94, and
+    ``Precal_scripts/precal_cartpole.py``) hard-codes its equations with
+    numbers. Read back, they are a point-mass cart-pole with cart mass
+    ``21/11 ≈ 1.909`` kg, pole mass ``1/11 ≈ 0.0909`` kg, length 1.1 m and
+    g = 9.8 m/s², except that the centrifugal force ``m l sin(θ) θ̇²`` has
+    the opposite sign (in both the cart's and the pole's equation, which
+    both inherit it through the mass matrix):
+
+    .. math::
+        \begin{pmatrix} M + m & m l c \\ m l c & m l^2 \end{pmatrix} \ddot q =
+        \begin{pmatrix} F - m l s \dot\theta^2 \\ -m g l s \end{pmatrix}
+
+    Their state has θ = 0 upright and a cart axis pointing the other way;
+    here, as for every lyapest robot, θ is measured from hanging down
+    (``θ = θ_theirs + π``) and ``x = -x_theirs`` (with ``F`` in the
+    direction of ``x``), which turns their equations into the ones above
+    exactly. The pole's equation uses neither ``x`` nor ``ẋ``. The energy is
+    the physical cart-pole's, which these equations do not conserve.
+    """
+
+    name: ClassVar[str] = "cartpole_paper"
+    centrifugal_sign: ClassVar[float] = -1.0
+    facts: ClassVar[SystemFacts] = replace(
+        CartPole.facts,
+        title="Cart-pole (authors' equations)",
+        ranges={"x": (-2.0, 2.0), "x_dot": (-1.0, 1.0), "theta_dot": (-8.0, 8.0)},
+    )
+
+    cart_mass: float = 21.0 / 11.0
+    pole_mass: float = 1.0 / 11.0
+    length: float = 1.1
+    gravity: float = 9.8

@@ -28,6 +28,7 @@ from gymnasium import spaces
 from lyapest.systems.base import System
 from lyapest.validation import as_states
 from rl import tasks
+from rl.profiles import clip_with_jacobian
 from rl.rewards import TASK_REWARDS, Reward, make_reward
 
 __all__ = ["LyapestEnv", "Canvas", "step_together", "decode_observations"]
@@ -45,7 +46,10 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
     random_reset : bool, default=False
         Reset to uniformly random states instead of rest.
     reward : {"quadratic", "sparse"}, default="quadratic"
-        The task reward (:mod:`rl.rewards`).
+        The task reward (:mod:`rl.rewards`), in the profile's form.
+    profile : str, default="physical"
+        The task profile (:mod:`rl.profiles`): the system variant, its
+        integrator, limits, clipping, resets and reward forms.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -63,9 +67,12 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
         render_mode: str | None = None,
         random_reset: bool = False,
         reward: str = "quadratic",
+        profile: str = "physical",
     ) -> None:
         self.task: tasks.Task = tasks.get(self.system_name)
-        max_action = self.task.action_limit if max_action is None else float(max_action)
+        #: The task profile (:class:`rl.profiles.TaskProfile`) every number below comes from.
+        self.profile = self.task.profile(profile)
+        max_action = self.profile.action_limit if max_action is None else float(max_action)
         if not (np.isfinite(max_action) and max_action > 0):
             raise ValueError(f"{self.action_parameter}={max_action!r} must be a positive number")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -78,13 +85,18 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
                 f"reward={reward!r}: an environment computes {' or '.join(TASK_REWARDS)}; "
                 "for suple or maxle wrap it: rl.wrappers.LyapunovReward(env, 'suple')"
             )
-        self.system: System = self.task.make_system()
+        self.system: System = self.profile.make_system()
         #: Half-width of the uniform noise around rest, per coordinate.
-        self.rest_noise = self.task.rest_noise
+        self.rest_noise = self.profile.rest_noise
         self.max_action = max_action
         self.render_mode = render_mode
         self.random_reset = bool(random_reset)
-        self.task_reward: Reward = make_reward(reward, self.system)
+        self.task_reward: Reward = make_reward(
+            reward, self.system, **self.profile.task_reward_options(reward)
+        )
+        velocity, position = self.profile.limit_arrays(self.system)
+        limits = np.minimum(velocity, position)
+        self._clip = (-limits, limits) if np.isfinite(limits).any() else None
 
         # Observation layout: per state coordinate, (cos, sin) or the clipped value.
         limits = [self.observation_limits[name] for name, p in self._coords() if not p]
@@ -97,9 +109,19 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
         n_actions = self.system.action_dim
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n_actions,), dtype=np.float32)
 
-        ranges = self.system.facts.ranges
-        box = [(-np.pi, np.pi) if p else ranges[name] for name, p in self._coords()]
-        self._random_lo, self._random_hi = np.array(box).T
+        if self.profile.random_half_width is None:
+            ranges = self.system.facts.ranges
+            box = [(-np.pi, np.pi) if p else ranges[name] for name, p in self._coords()]
+            self._random_lo, self._random_hi = np.array(box).T
+        else:
+            self._random_lo, self._random_hi = _box(
+                self.profile.random_centre, self.profile.random_half_width, self.system
+            )
+        self._reset_box = None
+        if self.profile.reset_half_width is not None:
+            self._reset_box = _box(
+                self.profile.reset_centre, self.profile.reset_half_width, self.system
+            )
         self.state = np.zeros(self.system.state_dim)
 
     # -- layout ---------------------------------------------------------------
@@ -174,7 +196,11 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
                 raise ValueError("options['state'] must be one state of shape (n,)")
             self.state = state[0].copy()
         elif options.get("random_reset", self.random_reset):
-            self.state = self.np_random.uniform(self._random_lo, self._random_hi)
+            state = self.np_random.uniform(self._random_lo, self._random_hi)
+            # A profile's box may reach past a period; the default box does not.
+            self.state = state if self.profile.random_half_width is None else self.system.wrap(state)
+        elif self._reset_box is not None:
+            self.state = self.system.wrap(self.np_random.uniform(*self._reset_box))
         else:
             noise = self.rest_noise
             self.state = self.np_random.uniform(-noise, noise, size=self.system.state_dim)
@@ -204,8 +230,9 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
         """The state after one control step of free dynamics, with the task's constraints.
 
         :func:`step_together` (behind :meth:`step`) applies it to each
-        environment's row of ``system.step``'s result. None by default; the
-        cart-pole's track has walls.
+        environment's row of ``system.step``'s result. The profile's velocity
+        and position limits clip (:func:`rl.profiles.clip_with_jacobian`);
+        the physical profiles have none; the cart-pole's track has walls.
 
         Parameters
         ----------
@@ -215,7 +242,9 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
         -------
         ndarray of shape (n,)
         """
-        return state
+        if self._clip is None:
+            return state
+        return clip_with_jacobian(state[None], *self._clip)[0][0]
 
     def _info(self) -> dict[str, Any]:
         return {"state": self.state.copy()}
@@ -233,6 +262,17 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _draw(self, state: np.ndarray) -> np.ndarray:
         raise NotImplementedError
+
+
+def _box(centre, half_width, system: System) -> tuple[np.ndarray, np.ndarray]:
+    """``(lo, hi)`` of a profile's reset box, checked against the system's size."""
+    c, h = np.asarray(centre, dtype=float), np.asarray(half_width, dtype=float)
+    if c.shape != (system.state_dim,) or h.shape != c.shape:
+        raise ValueError(
+            f"reset box of {c.size} and {h.size} values for {system.name}, which has "
+            f"{system.state_dim} coordinates ({', '.join(system.state_names)})"
+        )
+    return c - h, c + h
 
 
 def step_together(envs: Sequence[LyapestEnv], actions) -> np.ndarray:

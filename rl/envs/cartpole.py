@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rl import tasks
 from rl.envs.base import CART, JOINT, LINK, TRACK, Canvas, LyapestEnv
 
 __all__ = ["CartPoleEnv"]
@@ -81,10 +82,15 @@ class CartPoleEnv(LyapestEnv):
     max_force : float, optional
         Force in N that action 1 gives; default 2, the cart-pole's
         ``facts.action_limit``.
-    track_limit : float, default=2.4
-        Half-length of the track in m.
+    track_limit : float, optional
+        Half-length of the track in m; default 2.4, or the profile's clamp
+        of ``x`` (the ``paper`` profile: 2 m, a clamp without walls).
     random_reset : bool, default=False
     reward : {"quadratic", "sparse"}, default="quadratic"
+    profile : {"physical", "paper"}, default="physical"
+        The task profile (:mod:`rl.profiles`). ``paper`` is the authors'
+        cart-pole (:class:`lyapest.systems.PaperCartPole`): one RK4 step,
+        θ̇ clipped at ±8 rad/s, x clamped at ±2 m with ẋ untouched.
 
     Version history
     ---------------
@@ -100,17 +106,23 @@ class CartPoleEnv(LyapestEnv):
         render_mode: str | None = None,
         *,
         max_force: float | None = None,
-        track_limit: float = 2.4,
+        track_limit: float | None = None,
         random_reset: bool = False,
         reward: str = "quadratic",
+        profile: str = "physical",
     ) -> None:
+        clamp = tasks.get(self.system_name).profile(profile).position_limits.get("x")
+        # A profile that clamps x has no walls: the clamp is its track.
+        self._walls = clamp is None
+        if track_limit is None:
+            track_limit = 2.4 if clamp is None else clamp
         track_limit = float(track_limit)
         if not (np.isfinite(track_limit) and track_limit > 0):
             raise ValueError(f"track_limit={track_limit!r} must be a positive number of metres")
         # Instance copy: the observation bound of x follows the track.
         self.observation_limits = {**self.observation_limits, "x": track_limit}
         self.track_limit = track_limit
-        super().__init__(max_force, render_mode, random_reset, reward)
+        super().__init__(max_force, render_mode, random_reset, reward, profile)
         self._random_lo[0], self._random_hi[0] = -track_limit, track_limit
         self._hit_wall = False
         names = self.system.state_names
@@ -119,7 +131,9 @@ class CartPoleEnv(LyapestEnv):
 
     def constrain(self, state: np.ndarray) -> np.ndarray:
         """Stop the cart at a wall; see :meth:`rl.envs.base.LyapestEnv.constrain`."""
-        new = np.array(state, dtype=float)  # the caller's array stays as it was
+        new = np.array(super().constrain(state), dtype=float)  # the caller's array stays
+        if not self._walls:
+            return new
         side = np.sign(new[self._x])
         self._hit_wall = bool(abs(new[self._x]) > self.track_limit)
         if self._hit_wall:

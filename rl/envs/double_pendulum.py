@@ -74,6 +74,8 @@ class DoublePendulumEnv(LyapestEnv):
         pendulum's ``facts.action_limit``.
     random_reset : bool, default=False
     reward : {"quadratic", "sparse"}, default="quadratic"
+    profile : {"physical", "paper"}, default="physical"
+        The task profile (:mod:`rl.profiles`; ``docs/rl.md``, "Task profiles").
 
     Version history
     ---------------
@@ -91,8 +93,9 @@ class DoublePendulumEnv(LyapestEnv):
         max_torque: float | None = None,
         random_reset: bool = False,
         reward: str = "quadratic",
+        profile: str = "physical",
     ) -> None:
-        super().__init__(max_torque, render_mode, random_reset, reward)
+        super().__init__(max_torque, render_mode, random_reset, reward, profile)
 
     def _draw(self, state: np.ndarray) -> np.ndarray:
         l1, l2 = self.system.l1, 2 * self.system.lc2  # centre of mass mid-link

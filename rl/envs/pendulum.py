@@ -74,6 +74,8 @@ class PendulumEnv(LyapestEnv):
         ``facts.action_limit``.
     random_reset : bool, default=False
     reward : {"quadratic", "sparse"}, default="quadratic"
+    profile : {"physical", "paper"}, default="physical"
+        The task profile (:mod:`rl.profiles`; ``docs/rl.md``, "Task profiles").
 
     Version history
     ---------------
@@ -100,8 +102,9 @@ class PendulumEnv(LyapestEnv):
         max_torque: float | None = None,
         random_reset: bool = False,
         reward: str = "quadratic",
+        profile: str = "physical",
     ) -> None:
-        super().__init__(max_torque, render_mode, random_reset, reward)
+        super().__init__(max_torque, render_mode, random_reset, reward, profile)
 
     def _draw(self, state: np.ndarray) -> np.ndarray:
         length = self.system.length
