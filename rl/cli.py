@@ -35,6 +35,11 @@ def _add_train(sub) -> None:
     p.add_argument("--reward", required=True, help="suple, maxle, quadratic or sparse")
     p.add_argument("--source", help="suple/maxle only: model (default), dataset or online")
     p.add_argument(
+        "--profile",
+        default="physical",
+        help="task profile: physical (default; rest starts, RK4) or paper (the authors' tasks)",
+    )
+    p.add_argument(
         "--algorithm", default="sac", help="SAC implementation: sac (SB3, default) or sbx-sac"
     )
     p.add_argument("--seed", type=int, default=0)
@@ -75,6 +80,7 @@ def _run_train(args) -> int:
         "system": args.system,
         "reward": args.reward,
         "source": args.source,
+        "profile": args.profile,
         "algorithm": args.algorithm,
         "seed": args.seed,
         "total_steps": args.steps,

@@ -42,6 +42,10 @@ class TrainConfig:
     ----------
     system : {"pendulum", "cartpole", "double_pendulum"}
     reward : {"quadratic", "sparse", "suple", "maxle"}
+    profile : {"physical", "paper"}, default="physical"
+        The task profile (:mod:`rl.profiles`): system variant, integrator,
+        limits, resets, reward forms and default dataset. Runs recorded
+        before profiles existed read as ``"physical"``.
     algorithm : {"sac", "sbx-sac"}, default="sac"
         The SAC implementation, :data:`rl.algorithms.ALGORITHMS`.
     source : {"model", "dataset", "online"}, optional
@@ -119,6 +123,7 @@ class TrainConfig:
 
     system: str = "pendulum"
     reward: str = "quadratic"
+    profile: str = "physical"
     algorithm: str = "sac"
     source: str | None = None
     seed: int = 0
@@ -152,6 +157,7 @@ class TrainConfig:
             raise ValueError(
                 f"system={self.system!r} is unknown; valid systems: {', '.join(tasks.TASKS)}"
             )
+        set_(self, "profile", tasks.get(self.system).profile(self.profile).name)
         if self.reward not in REWARDS:
             raise ValueError(
                 f"reward={self.reward!r} is unknown; valid rewards: {', '.join(REWARDS)}"
@@ -206,7 +212,7 @@ class TrainConfig:
                     f"{name}={getattr(self, name)} must be a multiple of n_envs={self.n_envs}: "
                     f"each step collects {self.n_envs} transitions"
                 )
-        episode = tasks.get(self.system).episode_steps
+        episode = tasks.get(self.system).profile(self.profile).episode_steps
         if self.source == "online" and self.learning_starts < episode:
             raise ValueError(
                 f"learning_starts={self.learning_starts} must be at least one episode "
@@ -227,14 +233,19 @@ class TrainConfig:
 
     @property
     def path(self) -> Path:
-        """The run folder: ``run_dir`` or ``runs/<system>/<label>/seed<seed>``."""
+        """The run folder: ``run_dir`` or ``runs/<system>[-<profile>]/<label>/seed<seed>``.
+
+        The profile is in the name unless it is ``physical`` (the folders of
+        runs made before profiles existed).
+        """
         if self.run_dir is not None:
             return Path(self.run_dir)
-        return Path("runs") / self.system / self.label / f"seed{self.seed}"
+        task = self.system if self.profile == "physical" else f"{self.system}-{self.profile}"
+        return Path("runs") / task / self.label / f"seed{self.seed}"
 
     def env_kwargs(self) -> dict[str, Any]:
         """Keywords of the environment, for training and for the test trajectories."""
-        return dict(self.env_options)
+        return {**self.env_options, "profile": self.profile}
 
     def to_dict(self) -> dict[str, Any]:
         """The fields, JSON-ready."""

@@ -312,12 +312,17 @@ def reference_controller(env, **options) -> ReferenceController:
 
     base = getattr(env, "unwrapped", env)
     name = base.system.name
-    task = tasks.TASKS.get(name)
-    if task is None or task.reference_controller is None:
+    profile = getattr(base, "profile", None)
+    if profile is None:  # not an rl.envs environment: its system names the task
+        task = tasks.TASKS.get(name)
+        profile = None if task is None else task.profile()
+    if profile is None or profile.reference_controller is None:
         known = [t.system for t in tasks.TASKS.values() if t.reference_controller]
         raise ValueError(
-            f"no reference controller for system {name!r}; available: {', '.join(known)}"
+            f"no reference controller for system {name!r}"
+            + (f" in profile {profile.name!r}" if profile is not None else "")
+            + f"; available: {', '.join(known)}"
         )
-    module, _, cls = task.reference_controller.partition(":")
+    module, _, cls = profile.reference_controller.partition(":")
     controller = getattr(importlib.import_module(module), cls)
-    return controller(base.system, base.max_action, **options)
+    return controller(base.system, base.max_action, **{**profile.reference_options, **options})

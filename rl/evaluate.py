@@ -133,8 +133,9 @@ def evaluate_policy(
     threshold : float, default=0.2
         Success threshold in rad.
     env_kwargs : mapping, optional
-        Keywords of the environment (e.g. ``max_torque``); ``random_reset``
-        is always off: tests start from rest.
+        Keywords of the environment (e.g. ``max_torque``, ``profile``);
+        ``random_reset`` is always off: tests start from the profile's reset
+        (rest, for the physical profiles).
 
     Returns
     -------
@@ -156,7 +157,7 @@ def evaluate_policy(
     n_trajectories = int(n_trajectories)
     kwargs = {**dict(env_kwargs or {}), "random_reset": False}
     envs = [gym.make(task.env_id, **kwargs).unwrapped for _ in range(n_trajectories)]
-    n_steps = task.episode_steps
+    n_steps = envs[0].profile.episode_steps
     for i, env in enumerate(envs):
         env.reset(seed=seed + i)
     sys_obj = envs[0].system

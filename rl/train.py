@@ -75,6 +75,7 @@ from rl.algorithms import make_agent, one_thread, versions
 from rl.config import TrainConfig
 from rl.evaluate import evaluate_policy
 from rl.online import OnlineRefit
+from rl import tasks
 from rl.rewards import LYAPUNOV_REWARDS, make_reward
 from rl.vec_env import BatchedVecEnv, VecLyapunovReward
 
@@ -298,7 +299,12 @@ def _write_json(path: Path, payload: Mapping) -> None:
 
 def _make_lyapunov_reward(config: TrainConfig, system):
     """SuPLE or MaxLE for the environment's system, from the configured source."""
-    options: dict[str, Any] = {"horizon_seconds": config.horizon_seconds}
+    # The profile's form (log base, lookup, grid, horizon, landscape steps),
+    # then what the configuration sets explicitly.
+    profile = tasks.get(config.system).profile(config.profile)
+    options: dict[str, Any] = profile.lyapunov_options(config.source)
+    if config.horizon_seconds is not None:
+        options["horizon_seconds"] = config.horizon_seconds
     if config.grid is not None:
         options["grid"] = config.grid
     if config.source == "dataset":
@@ -310,8 +316,9 @@ def _make_lyapunov_reward(config: TrainConfig, system):
 
 
 def _load_dataset(config: TrainConfig) -> TrajectoryDataset:
-    """The configured dataset: a file, or a built-in name (default ``<system>-rest``)."""
-    return resolve_dataset(config.dataset or f"{config.system}-rest")
+    """The configured dataset: a file, or a built-in name (default the profile's)."""
+    profile = tasks.get(config.system).profile(config.profile)
+    return resolve_dataset(config.dataset or profile.dataset or f"{config.system}-rest")
 
 
 class _CsvLog:
