@@ -32,7 +32,9 @@ References
 from __future__ import annotations
 
 import importlib
+import itertools
 from abc import ABC, abstractmethod
+from collections.abc import Mapping
 
 import numpy as np
 import scipy.linalg
@@ -47,6 +49,7 @@ __all__ = [
     "PendulumSwingUp",
     "CartPoleSwingUp",
     "AcrobotSwingUp",
+    "PaperAcrobotSwingUp",
     "reference_controller",
 ]
 
@@ -288,6 +291,74 @@ class AcrobotSwingUp(ReferenceController):
         tau = (m22 - m12 * m12 / m11) * (accel - free)
         deficit = self.energy_target - np.asarray(s.energy(states)).ravel()
         return (tau + self.energy_gain * deficit * w2)[:, None]
+
+
+class PaperAcrobotSwingUp(ReferenceController):
+    """The authors' acrobot (paper profile): a bang-bang search for height, LQR catch.
+
+    With the elbow's rate clipped to ±1 rad/s and the shoulder's to ±4 rad/s
+    (the ``paper`` profile of :mod:`rl.tasks`), Spong's elbow-tracking
+    swing-up (:class:`AcrobotSwingUp`) cannot move the elbow fast enough
+    (0/5 test trajectories). This controller instead tries every bang-bang
+    torque sequence over ``horizon`` control steps (``2**horizon`` of them,
+    one batch) on the exact step map with the clipping, and applies the first
+    torque of the sequence with the largest summed height of the links'
+    ends, ``-cos θ1 - cos(θ1 + θ2)`` (2 upright), minus ``speed_weight``
+    times the squared rates once that height exceeds 1.5. It is a function of
+    the state alone, as every controller here is.
+
+    Parameters
+    ----------
+    system, max_action
+        See :class:`ReferenceController`.
+    velocity_limits : mapping of str to float, optional
+        Rates clipped after every step, as the environment does.
+    horizon : int, default=10
+        Control steps searched (1 s).
+    speed_weight : float, default=0.2
+    catch_radius : float, default=0.6
+        Radius of the LQR's ball in ``(θ1, 0.3 θ̇1, θ2, 0.3 θ̇2)`` about upright.
+    """
+
+    def __init__(
+        self,
+        system: System,
+        max_action: float,
+        velocity_limits: Mapping[str, float] | None = None,
+        horizon: int = 10,
+        speed_weight: float = 0.2,
+        catch_radius: float = 0.6,
+    ):
+        super().__init__(system, max_action)
+        limits = dict(velocity_limits or {})
+        self.limits = np.array([limits.get(n, np.inf) for n in system.state_names], dtype=float)
+        self.sequences = max_action * np.array(
+            list(itertools.product((-1.0, 1.0), repeat=int(horizon)))
+        )
+        self.speed_weight = float(speed_weight)
+        self.catch_radius = float(catch_radius)
+        self._gain = lqr_gain(system, self.upright, [10.0, 1.0, 10.0, 1.0])
+
+    @property
+    def gain(self) -> np.ndarray:  # noqa: D102
+        return self._gain
+
+    def in_catch_region(self, offset):  # noqa: D102
+        weights = np.array([1.0, 0.3, 1.0, 0.3])
+        return np.linalg.norm(offset * weights, axis=1) < self.catch_radius
+
+    def swing_up(self, states):  # noqa: D102
+        n_seq, horizon = self.sequences.shape
+        x = np.repeat(states, n_seq, axis=0)
+        torques = np.tile(self.sequences, (len(states), 1))
+        score = np.zeros(len(x))
+        for t in range(horizon):
+            x = np.clip(self.system.step(x, torques[:, t : t + 1]), -self.limits, self.limits)
+            height = -np.cos(x[:, 0]) - np.cos(x[:, 0] + x[:, 2])
+            speed = x[:, 1] ** 2 + x[:, 3] ** 2
+            score += height - self.speed_weight * speed * (height > 1.5)
+        best = score.reshape(len(states), n_seq).argmax(axis=1)
+        return self.sequences[best, :1]
 
 
 def reference_controller(env, **options) -> ReferenceController:

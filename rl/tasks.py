@@ -269,6 +269,7 @@ def get(system: str | System) -> Task:
 _PAPER_VELOCITY_WEIGHT = 0.020051244039549988
 _PAPER_SPARSE_MARGIN = 0.001
 _PAPER_DP_GRID = "41,theta1_dot=-4:4,theta2_dot=-4:4"
+_PAPER_DP_RATES = {"theta1_dot": 4.0, "theta2_dot": 1.0}
 
 PAPER_PENDULUM = TaskProfile(
     "paper",
@@ -293,6 +294,7 @@ PAPER_PENDULUM = TaskProfile(
     sparse={"cosines": [[1.0, 0.0]], "margin": _PAPER_SPARSE_MARGIN},
     dataset="pendulum-paper",
     reference_controller="rl.controllers:PendulumSwingUp",
+    reference_test_error=0.30,  # 5/5 (docs/results/reference_controllers.md)
     description="the authors' pendulum: one RK4 step, rate clipped at 8 rad/s, random rates at reset",
 )
 PAPER_CARTPOLE = TaskProfile(
@@ -323,6 +325,7 @@ PAPER_CARTPOLE = TaskProfile(
     sparse={"cosines": [[0.0, 0.0, 1.0, 0.0]], "margin": _PAPER_SPARSE_MARGIN},
     dataset="cartpole-paper",
     reference_controller="rl.controllers:CartPoleSwingUp",
+    reference_test_error=0.62,  # 5/5
     description="the authors' cart-pole: their equations, one RK4 step, x clamped at ±2 m",
 )
 PAPER_DOUBLE_PENDULUM = TaskProfile(
@@ -332,7 +335,7 @@ PAPER_DOUBLE_PENDULUM = TaskProfile(
     substeps=1,
     integrator="euler",  # x + f dt + g dt u: one explicit Euler step of 0.1 s
     action_limit=7.0,  # no division by 4 in their double pendulum
-    velocity_limits={"theta1_dot": 4.0, "theta2_dot": 1.0},
+    velocity_limits=_PAPER_DP_RATES,
     reset_centre=(0.0, 0.0, math.pi, 0.0),  # link 1 hanging, elbow folded
     reset_half_width=(math.pi / 64, 4.0, math.pi / 64, 4.0),
     random_centre=(0.0, 0.0, 0.0, 0.0),  # their close_to_goal mode
@@ -353,6 +356,8 @@ PAPER_DOUBLE_PENDULUM = TaskProfile(
     sparse={"cosines": [[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, -1.0, 0.0]], "margin": 0.001},
     dataset="double_pendulum-paper",
     reference_controller="rl.controllers:PaperAcrobotSwingUp",
+    reference_options={"velocity_limits": _PAPER_DP_RATES},
+    reference_test_error=1.18,  # 4/5
     description=(
         "the authors' acrobot: 7 N·m, one explicit Euler step, rates clipped at 4 and 1 rad/s"
     ),

@@ -11,7 +11,7 @@ which says how far from upright the torque limit still answers.
 
     .venv/bin/python docs/results/reference_controllers.py > docs/results/reference_controllers.md
 
-Runs in about 10 s on one core.
+Runs in about 20 s on one core.
 """
 
 from __future__ import annotations
@@ -29,20 +29,24 @@ CASES = [
     ("double_pendulum", {}),
     ("double_pendulum", {"max_torque": 7.0}),  # the authors' torque limit
 ]
+# The authors' tasks (rl.tasks' "paper" profiles), from their own resets.
+PAPER_CASES = [("pendulum", {}), ("cartpole", {}), ("double_pendulum", {})]
 BASIN_TORQUES = (2.0, 7.0, 20.0)  # N·m at the elbow
 BASIN_HALF_WIDTHS = (0.05, 0.1, 0.3)  # rad on the angles; twice that in rad/s on the speeds
 BASIN_STARTS = 200
 BASIN_SECONDS = 10.0
 
 
-def controller_table() -> list[str]:
+def controller_table(cases=CASES, profile: str | None = None) -> list[str]:
     """Markdown rows: the reference controller of each case on the test trajectories."""
     rows = [
         "| system | environment options | test error (rad) | successes "
         "| last-quarter distance (rad) |",
         "| --- | --- | ---: | ---: | --- |",
     ]
-    for name, options in CASES:
+    for name, options in cases:
+        if profile is not None:
+            options = {**options, "profile": profile}
         env = gym.make(get_task(name).env_id, **options)
         result = evaluate_policy(reference_controller(env), name, env_kwargs=options)
         quarter = ", ".join(f"{v:.3f}" for v in result.last_quarter)
@@ -81,6 +85,32 @@ def basin_table() -> list[str]:
     return rows
 
 
+def paper_basin_table(half_widths=((0.05, 0.1), (0.1, 0.2), (0.3, 0.5))) -> list[str]:
+    """Markdown row: the saturated LQR on the authors' acrobot (Euler step, clipped rates)."""
+    env = gym.make(get_task("double_pendulum").env_id, profile="paper").unwrapped
+    system, torque = env.system, env.max_action
+    upright = np.asarray(system.upright, dtype=float)
+    gain = lqr_gain(system, upright, [10.0, 1.0, 10.0, 1.0])
+    rows = [
+        "| elbow torque limit (N·m) | "
+        + " | ".join(f"±{a:g} rad, ±{v:g} rad/s" for a, v in half_widths)
+        + " |",
+        "| ---: |" + " ---: |" * len(half_widths),
+    ]
+    cells = []
+    for angle, rate in half_widths:
+        rng = np.random.default_rng(0)
+        x = upright + rng.uniform(-1.0, 1.0, (BASIN_STARTS, 4)) * [angle, rate, angle, rate]
+        for _ in range(round(BASIN_SECONDS / system.dt)):
+            offset = system.wrap(x - upright)
+            u = np.clip(-offset @ gain.T, -torque, torque)
+            x = np.stack([env.constrain(s) for s in system.step(x, u)])
+        held = np.abs(system.wrap(x - upright)).max(axis=1) < 0.05
+        cells.append(f"{held.mean():.0%}")
+    rows.append(f"| {torque:g} | " + " | ".join(cells) + " |")
+    return rows
+
+
 def least_gain() -> np.ndarray:
     """The LQR gain as the action cost grows: the gentlest stabilising linear feedback."""
     system = get_task("double_pendulum").make_system()
@@ -106,6 +136,19 @@ def main() -> None:
         f"error of 0.1 rad on the shoulder alone already asks {abs(k[0]) * 0.1:.1f} N·m, so "
         f"a 2-N·m elbow can answer shoulder errors up to about {2.0 / abs(k[0]):.3f} rad."
     )
+    print("\n## The authors' tasks (profile `paper`), from their resets\n")
+    print(
+        "The same evaluation on the `paper` profiles (`rl.tasks`; `docs/rl.md`, "
+        '"Task profiles"): test trajectories from the profile\'s own reset (the authors\'), '
+        "seeds and success criterion as above. The double pendulum's controller is "
+        "`PaperAcrobotSwingUp` (bang-bang search for height over 1 s, LQR catch).\n"
+    )
+    print("\n".join(controller_table(PAPER_CASES, profile="paper")))
+    print(
+        "\nThe saturated LQR on the authors' acrobot (one Euler step of 0.1 s, rates "
+        "clipped at ±4 and ±1 rad/s, 7 N·m), as the basin table above:\n"
+    )
+    print("\n".join(paper_basin_table()))
 
 
 if __name__ == "__main__":
