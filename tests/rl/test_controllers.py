@@ -54,3 +54,30 @@ def test_unknown_system_is_named():
 
     with pytest.raises(ValueError, match="no reference controller for system 'lorenz'"):
         reference_controller(Fake())
+
+
+@pytest.mark.parametrize(
+    ("name", "min_successes", "max_error"),
+    # Measured from the authors' resets: 5/5 at 0.303, 5/5 at 0.621, 4/5 at 1.179 rad.
+    [("pendulum", 5, 0.35), ("cartpole", 5, 0.65), ("double_pendulum", 4, 1.25)],
+)
+def test_paper_profile_reference_controllers(name, min_successes, max_error):
+    env = gym.make(get_task(name).env_id, profile="paper")
+    result = evaluate_policy(reference_controller(env), name, env_kwargs={"profile": "paper"})
+    assert result.success.sum() >= min_successes
+    assert result.test_error < max_error
+
+
+def test_saturated_lqr_holds_the_authors_acrobot():
+    # The issue's fact: with Euler steps, clipped rates and 7 N·m, a saturated
+    # LQR holds every start within ±0.3 rad / ±0.5 rad/s of upright.
+    env = gym.make(get_task("double_pendulum").env_id, profile="paper").unwrapped
+    system = env.system
+    upright = np.asarray(system.upright, dtype=float)
+    gain = lqr_gain(system, upright, [10.0, 1.0, 10.0, 1.0])
+    rng = np.random.default_rng(0)
+    x = upright + rng.uniform(-1.0, 1.0, (50, 4)) * [0.3, 0.5, 0.3, 0.5]
+    for _ in range(100):
+        u = np.clip(-system.wrap(x - upright) @ gain.T, -7.0, 7.0)
+        x = np.stack([env.constrain(s) for s in system.step(x, u)])
+    assert np.abs(system.wrap(x - upright)).max() < 0.05
