@@ -139,7 +139,7 @@ def main() -> None:
     print("\n## The authors' tasks (profile `paper`), from their resets\n")
     print(
         "The same evaluation on the `paper` profiles (`rl.tasks`; `docs/rl.md`, "
-        '"Task profiles"): test trajectories from the profile\'s own reset (the authors\'), '
+        "\"Task profiles\"): test trajectories from the profile's own reset (the authors'), "
         "seeds and success criterion as above. The double pendulum's controller is "
         "`PaperAcrobotSwingUp` (bang-bang search for height over 1 s, LQR catch).\n"
     )

@@ -198,7 +198,9 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
         elif options.get("random_reset", self.random_reset):
             state = self.np_random.uniform(self._random_lo, self._random_hi)
             # A profile's box may reach past a period; the default box does not.
-            self.state = state if self.profile.random_half_width is None else self.system.wrap(state)
+            self.state = (
+                state if self.profile.random_half_width is None else self.system.wrap(state)
+            )
         elif self._reset_box is not None:
             self.state = self.system.wrap(self.np_random.uniform(*self._reset_box))
         else:
