@@ -1,4 +1,4 @@
-"""Task profiles: everything a version of a robot's task changes, in one object.
+r"""Task profiles: everything a version of a robot's task changes, in one object.
 
 A robot (:class:`rl.tasks.Task`) has one or more :class:`TaskProfile`\\ s, chosen
 by name everywhere a task is made (``gym.make(env_id, profile=...)``,
@@ -202,7 +202,7 @@ class TaskProfile:
         )
 
     def landscape_system(self, system: System | None = None) -> System:
-        """The system of the model landscapes: the environment's with ``lyapunov.landscape_params``."""
+        """The system of the model landscapes: the environment's, with ``landscape_params``."""
         system = self.make_system() if system is None else system
         params = dict(self.lyapunov.landscape_params)
         return dataclasses.replace(system, **params) if params else system

@@ -295,7 +295,7 @@ PAPER_PENDULUM = TaskProfile(
     dataset="pendulum-paper",
     reference_controller="rl.controllers:PendulumSwingUp",
     reference_test_error=0.30,  # 5/5 (docs/results/reference_controllers.md)
-    description="the authors' pendulum: one RK4 step, rate clipped at 8 rad/s, random rates at reset",
+    description="the authors' pendulum: one RK4 step, rate clipped at 8 rad/s, random rates",
 )
 PAPER_CARTPOLE = TaskProfile(
     "paper",

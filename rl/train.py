@@ -71,11 +71,11 @@ import lyapest
 from lyapest.atomic import atomic_path
 from lyapest.dataset import TrajectoryDataset
 from lyapest.datasets import resolve_dataset
+from rl import tasks
 from rl.algorithms import make_agent, one_thread, versions
 from rl.config import TrainConfig
 from rl.evaluate import evaluate_policy
 from rl.online import OnlineRefit
-from rl import tasks
 from rl.rewards import LYAPUNOV_REWARDS, make_reward
 from rl.vec_env import BatchedVecEnv, VecLyapunovReward
 
