@@ -115,6 +115,7 @@ def evaluate_policy(
     seed: int = TEST_SEED,
     threshold: float = SUCCESS_THRESHOLD,
     env_kwargs: Mapping[str, Any] | None = None,
+    random_reset: bool = False,
 ) -> Evaluation:
     """Run the test trajectories of a policy from rest and measure the test error.
 
@@ -133,9 +134,12 @@ def evaluate_policy(
     threshold : float, default=0.2
         Success threshold in rad.
     env_kwargs : mapping, optional
-        Keywords of the environment (e.g. ``max_torque``, ``profile``);
-        ``random_reset`` is always off: tests start from the profile's reset
-        (rest, for the physical profiles).
+        Keywords of the environment (e.g. ``max_torque``, ``profile``); its
+        ``random_reset`` is ignored (see the next parameter).
+    random_reset : bool, default=False
+        Start from the environment's random reset instead of its reset (the
+        profile's: rest for the physical profiles, the authors' for
+        ``paper``), for the record; every table starts from the reset.
 
     Returns
     -------
@@ -155,7 +159,7 @@ def evaluate_policy(
     if int(n_trajectories) < 1:
         raise ValueError(f"n_trajectories={n_trajectories!r} must be at least 1")
     n_trajectories = int(n_trajectories)
-    kwargs = {**dict(env_kwargs or {}), "random_reset": False}
+    kwargs = {**dict(env_kwargs or {}), "random_reset": bool(random_reset)}
     envs = [gym.make(task.env_id, **kwargs).unwrapped for _ in range(n_trajectories)]
     n_steps = envs[0].profile.episode_steps
     for i, env in enumerate(envs):

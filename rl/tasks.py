@@ -364,9 +364,11 @@ PAPER_DOUBLE_PENDULUM = TaskProfile(
 )
 
 # Scripted references (energy pump, then LQR near upright: rl.controllers)
-# solve the pendulum and the cart-pole from rest on all 5 test trajectories
-# with these test errors (docs/results/reference_controllers.md: 1.068, 0.665;
-# tests/rl/test_controllers.py holds them); none solves the double pendulum.
+# solve the pendulum, the cart-pole and the fully actuated double pendulum from
+# rest on all 5 test trajectories with these test errors
+# (docs/results/reference_controllers.md: 1.068, 0.665, 1.012;
+# tests/rl/test_controllers.py holds them); none solves the elbow-only double
+# pendulum.
 register(
     Task(
         "pendulum",
@@ -400,5 +402,16 @@ register(
         online_grid=15,
         reference_controller="rl.controllers:AcrobotSwingUp",  # solves 0/5 (see above)
         profiles={"paper": PAPER_DOUBLE_PENDULUM},
+    )
+)
+register(
+    Task(
+        "fully_actuated_double_pendulum",
+        "lyapest/FullyActuatedDoublePendulum-v0",
+        "rl.envs.double_pendulum:FullyActuatedDoublePendulumEnv",
+        reward_grid=31,
+        online_grid=15,
+        reference_controller="rl.controllers:DoublePendulumSwingUp",
+        reference_test_error=1.01,
     )
 )

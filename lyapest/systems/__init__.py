@@ -12,7 +12,7 @@ from lyapest.systems import zoo
 from lyapest.systems.base import FlowSystem, MapSystem, System, SystemFacts, instantiate
 from lyapest.systems.cartpole import CartPole, PaperCartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
-from lyapest.systems.double_pendulum import DoublePendulum
+from lyapest.systems.double_pendulum import DoublePendulum, FullyActuatedDoublePendulum
 from lyapest.systems.linear import LinearFlow, LinearMap
 from lyapest.systems.pendulum import Pendulum
 
@@ -25,6 +25,7 @@ __all__ = [
     "CartPole",
     "PaperCartPole",
     "DoublePendulum",
+    "FullyActuatedDoublePendulum",
     "Lorenz",
     "Rossler",
     "Henon",
@@ -51,6 +52,7 @@ for _cls in (
     CartPole,
     PaperCartPole,
     DoublePendulum,
+    FullyActuatedDoublePendulum,
     Lorenz,
     Rossler,
     Henon,
