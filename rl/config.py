@@ -45,7 +45,8 @@ class TrainConfig:
     profile : {"physical", "paper"}, default="physical"
         The task profile (:mod:`rl.profiles`): system variant, integrator,
         limits, resets, reward forms and default dataset. Runs recorded
-        before profiles existed read as ``"physical"``.
+        before profiles existed read as the task's ``legacy_profile``
+        (``"physical"``; the double pendulum's ``"elbow"``).
     algorithm : {"sac", "sbx-sac"}, default="sac"
         The SAC implementation, :data:`rl.algorithms.ALGORITHMS`.
     source : {"model", "dataset", "online"}, optional
@@ -268,6 +269,9 @@ class TrainConfig:
         """
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(values) - names)
+        if "profile" not in values and values.get("system") in tasks.TASKS:
+            # Written before profiles existed: the task it ran then.
+            values = {**values, "profile": tasks.TASKS[values["system"]].legacy_profile}
         if unknown:
             raise ValueError(
                 f"unknown option(s) {', '.join(map(repr, unknown))}; "

@@ -97,6 +97,7 @@ class RunRow:
     best_step: int | None
     steps_per_second: float
     curve: list[dict]
+    profile: str = "physical"
 
     @property
     def group(self) -> str:
@@ -164,9 +165,15 @@ def _row(path: Path) -> RunRow:
             best_step=None if best is None else int(best["step"]),
             steps_per_second=float(result["steps_per_second"]),
             curve=list(result["evaluations"]),
+            profile=str(config.get("profile") or _legacy_profile(config["system"])),
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise ValueError(f"{path} is not a result of suple train ({exc!r})") from None
+
+
+def _legacy_profile(system: str) -> str:
+    """The profile of a run written before profiles existed (``Task.legacy_profile``)."""
+    return tasks.TASKS[system].legacy_profile if system in tasks.TASKS else "physical"
 
 
 def _rank(name: str, order: Sequence[str]) -> tuple[int, str]:
@@ -337,7 +344,10 @@ def _plot_curves(path: Path, rows: Sequence[RunRow], system: str) -> None:
         ax_err.plot(steps, err.mean(axis=0), color=colour, lw=1.8, label=label)
         ax_err.fill_between(steps, err.min(axis=0), err.max(axis=0), color=colour, alpha=0.15)
         ax_ok.plot(steps, ok.mean(axis=0), color=colour, lw=1.8)
-    reference = tasks.TASKS[system].reference_test_error if system in tasks.TASKS else None
+    profiles = {r.profile for r in rows}
+    reference = None
+    if system in tasks.TASKS and len(profiles) == 1:  # one profile's scripted swing-up
+        reference = tasks.TASKS[system].profile(profiles.pop()).reference_test_error
     if reference is not None:
         ax_err.axhline(reference, color="0.4", ls="--", lw=1, label="scripted swing-up")
     ax_err.set(ylabel="test error (rad)", ylim=(0, None), title=_curves_title(rows, system))

@@ -25,6 +25,7 @@ does it for a robot defined inside the test.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -83,6 +84,8 @@ class Task:
     profiles : mapping of str to TaskProfile, optional
         The task's profiles (:mod:`rl.profiles`) by name. A ``"physical"``
         profile is built from the fields above unless one is given.
+    legacy_profile : str, default="physical"
+        The profile of run configurations written before profiles existed.
 
     Attributes
     ----------
@@ -105,6 +108,7 @@ class Task:
     episode_steps: int = EPISODE_STEPS
     rest_noise: float = REST_NOISE
     profiles: Mapping[str, TaskProfile] = field(default_factory=dict)
+    legacy_profile: str = DEFAULT_PROFILE
 
     def __post_init__(self) -> None:
         profiles = dict(self.profiles)
@@ -174,8 +178,8 @@ class Task:
         return value
 
     def make_system(self) -> System:
-        """The system at the task's control step and substeps."""
-        return systems.get(self.system, dt=self.control_dt, substeps=self.substeps)
+        """The system of the task's physical profile (its variant, control step, substeps)."""
+        return self.profile().make_system()
 
 
 _TASKS: dict[str, Task] = {}
@@ -393,18 +397,13 @@ register(
         profiles={"paper": PAPER_CARTPOLE},
     )
 )
-register(
-    Task(
-        "double_pendulum",
-        "lyapest/DoublePendulum-v0",
-        "rl.envs.double_pendulum:DoublePendulumEnv",
-        reward_grid=31,
-        online_grid=15,
-        reference_controller="rl.controllers:AcrobotSwingUp",  # solves 0/5 (see above)
-        profiles={"paper": PAPER_DOUBLE_PENDULUM},
-    )
-)
-register(
+# The double pendulum: its physical profile is the fully actuated variant
+# (torque at both joints, 4 N·m: a scripted swing-up solves it from rest, 5/5),
+# because no elbow-only acrobot at sane limits has been shown solvable
+# (docs/results/reference_controllers.md: 0/5 at 2 and 7 N·m). The elbow-only
+# task every earlier run used stays as the profile "elbow" (and configs
+# written before profiles existed read as it); the authors' is "paper".
+FULLY_ACTUATED = register(
     Task(
         "fully_actuated_double_pendulum",
         "lyapest/FullyActuatedDoublePendulum-v0",
@@ -413,5 +412,31 @@ register(
         online_grid=15,
         reference_controller="rl.controllers:DoublePendulumSwingUp",
         reference_test_error=1.01,
+    )
+)
+_ELBOW = Task(
+    "double_pendulum",
+    "lyapest/DoublePendulum-v0",
+    "rl.envs.double_pendulum:DoublePendulumEnv",
+    reward_grid=31,
+    online_grid=15,
+    reference_controller="rl.controllers:AcrobotSwingUp",  # solves 0/5 (see above)
+)
+register(
+    dataclasses.replace(
+        _ELBOW,
+        profiles={
+            "physical": dataclasses.replace(
+                FULLY_ACTUATED.profile(),
+                description="torque at both joints (4 N·m), rest starts, RK4 (10 substeps)",
+            ),
+            "elbow": dataclasses.replace(
+                _ELBOW.profile(),
+                name="elbow",
+                description="elbow torque only (2 N·m), rest starts, RK4: the earlier runs' task",
+            ),
+            "paper": PAPER_DOUBLE_PENDULUM,
+        },
+        legacy_profile="elbow",
     )
 )

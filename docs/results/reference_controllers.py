@@ -30,8 +30,8 @@ from rl.tasks import get as get_task
 CASES = [
     ("pendulum", {}),
     ("cartpole", {}),
-    ("double_pendulum", {}),
-    ("double_pendulum", {"max_torque": 7.0}),  # the authors' torque limit
+    ("double_pendulum", {"profile": "elbow"}),  # the elbow-only acrobot
+    ("double_pendulum", {"profile": "elbow", "max_torque": 7.0}),  # the authors' torque limit
     ("fully_actuated_double_pendulum", {}),
 ]
 # The authors' tasks (rl.tasks' "paper" profiles), from their own resets.
@@ -68,7 +68,7 @@ def controller_table(cases=CASES, profile: str | None = None) -> list[str]:
 
 def basin_table() -> list[str]:
     """Markdown rows: fraction of starts near upright the saturated LQR holds."""
-    env = gym.make(get_task("double_pendulum").env_id).unwrapped
+    env = gym.make(get_task("double_pendulum").env_id, profile="elbow").unwrapped
     system = env.system
     upright = np.asarray(system.upright, dtype=float)
     gain = lqr_gain(system, upright, [10.0, 1.0, 10.0, 1.0])
@@ -169,7 +169,7 @@ def paper_basin_table(half_widths=((0.05, 0.1), (0.1, 0.2), (0.3, 0.5))) -> list
 
 def least_gain() -> np.ndarray:
     """The LQR gain as the action cost grows: the gentlest stabilising linear feedback."""
-    system = get_task("double_pendulum").make_system()
+    system = get_task("double_pendulum").profile("elbow").make_system()
     return lqr_gain(system, system.upright, [1.0, 1.0, 1.0, 1.0], r=1e6)[0]
 
 

@@ -17,6 +17,7 @@ seeds: 3
 total_steps: 300000
 workers: 2
 train:
+  profile: elbow       # the elbow-only acrobot these runs used (rl.tasks: "elbow")
   algorithm: sbx-sac
   n_envs: 8            # 8 environments stepped as one batch, 8 updates per batch step
   # 1 s, not the paper's 2 s: along the straight swing-up line (theta2 = 0, at

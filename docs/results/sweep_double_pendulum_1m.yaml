@@ -13,6 +13,7 @@ seeds: [0]
 total_steps: 1000000
 workers: 1
 train:
+  profile: elbow       # the elbow-only acrobot these runs used (rl.tasks: "elbow")
   algorithm: sbx-sac
   n_envs: 8
   horizon_seconds: 1.0   # see sweep_double_pendulum.yaml

@@ -12,6 +12,7 @@ seeds: [0]
 total_steps: 300000
 workers: 1
 train:
+  profile: elbow       # the elbow-only acrobot these runs used (rl.tasks: "elbow")
   algorithm: sbx-sac
   n_envs: 8
   horizon_seconds: 0.5

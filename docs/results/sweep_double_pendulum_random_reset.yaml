@@ -16,6 +16,7 @@ seeds: 3
 total_steps: 300000
 workers: 2
 train:
+  profile: elbow       # the elbow-only acrobot these runs used (rl.tasks: "elbow")
   random_reset: true   # auxiliary exploration: training episodes start at random states; tests at rest
   algorithm: sbx-sac
   n_envs: 8            # 8 environments stepped as one batch, 8 updates per batch step

@@ -14,6 +14,7 @@ seeds: [0]
 total_steps: 300000
 workers: 2
 train:
+  profile: elbow       # the elbow-only acrobot these runs used (rl.tasks: "elbow")
   algorithm: sbx-sac
   n_envs: 8            # 8 environments stepped as one batch, 8 updates per batch step
   horizon_seconds: 1.0   # see sweep_double_pendulum.yaml

@@ -132,9 +132,12 @@ def test_observation_is_cos_sin_of_angles_and_clipped_velocities(env_id):
     np.testing.assert_allclose(obs, expected, rtol=1e-6)
 
 
-@pytest.mark.parametrize("env_id", ["lyapest/Pendulum-v0", "lyapest/DoublePendulum-v0"])
-def test_step_is_the_lyapest_system_step(env_id):
-    env = gym.make(env_id).unwrapped
+@pytest.mark.parametrize(
+    "env_id, kwargs",
+    [("lyapest/Pendulum-v0", {}), ("lyapest/DoublePendulum-v0", {"profile": "elbow"})],
+)
+def test_step_is_the_lyapest_system_step(env_id, kwargs):
+    env = gym.make(env_id, **kwargs).unwrapped
     system = systems.get(env.system_name, dt=0.1, substeps=10)
     _, info = env.reset(seed=3)
     state = info["state"]
@@ -288,7 +291,9 @@ def test_vec_env_wrapper_computes_the_same_rewards_in_one_batch():
     [
         ("pendulum", {}),
         ("cartpole", {"reward": "sparse"}),  # hits the walls under bang-bang pushes
-        ("double_pendulum", {"random_reset": True}),
+        ("double_pendulum", {"random_reset": True}),  # fully actuated: two torques
+        ("double_pendulum", {"profile": "paper"}),  # Euler steps, clipped rates
+        ("cartpole", {"profile": "paper"}),  # clamped cart, no wall
     ],
 )
 def test_batched_vec_env_equals_a_dummy_vec_env_of_the_same_environments(system, kwargs):
@@ -307,7 +312,8 @@ def test_batched_vec_env_equals_a_dummy_vec_env_of_the_same_environments(system,
     rng = np.random.default_rng(0)
     walls = 0
     for t in range(task.episode_steps + 20):  # across the time limit and the automatic reset
-        actions = np.sign(rng.uniform(-1, 1, size=(n, 1))).astype(np.float32)
+        size = (n, batched.action_space.shape[0])
+        actions = np.sign(rng.uniform(-1, 1, size=size)).astype(np.float32)
         obs_b, rew_b, done_b, info_b = batched.step(actions)
         obs_d, rew_d, done_d, info_d = dummy.step(actions)
         np.testing.assert_allclose(obs_b, obs_d, rtol=0, atol=1e-12)
@@ -321,7 +327,7 @@ def test_batched_vec_env_equals_a_dummy_vec_env_of_the_same_environments(system,
             if "terminal_observation" in d:
                 np.testing.assert_allclose(b["terminal_observation"], d["terminal_observation"])
             walls += bool(b.get("wall"))
-    assert system != "cartpole" or walls > 0
+    assert system != "cartpole" or walls > 0 or kwargs.get("profile") == "paper"
 
 
 def test_batched_vec_env_refuses_bad_arguments():
@@ -342,7 +348,7 @@ def test_a_rollout_of_a_hanging_policy_stays_at_rest_and_renders_its_frames(tmp_
         def predict(self, obs, deterministic=True):
             return np.zeros((len(obs), 1)), None
 
-    result = rollout(Idle(), "double_pendulum", n_frames=5)
+    result = rollout(Idle(), "double_pendulum", n_frames=5, env_kwargs={"profile": "elbow"})
     assert result.states.shape == (201, 4) and result.actions.shape == (200, 1)
     np.testing.assert_array_equal(result.frame_steps, [0, 50, 100, 150, 200])
     assert len(result.frames) == 5 and result.frames[0].ndim == 3

@@ -33,12 +33,23 @@ def _authors_cartpole_field(x0, force):
 
 @pytest.mark.parametrize("name", sorted(IDS))
 def test_unknown_profile_lists_the_valid_ones(name):
+    valid = "physical, elbow, paper" if name == "double_pendulum" else "physical, paper"
     with pytest.raises(
-        ValueError, match="unknown profile 'papr'.*valid profiles: physical, paper"
+        ValueError, match=f"unknown profile 'papr' for {name}; valid profiles: {valid}"
     ):
         gym.make(IDS[name], profile="papr")
-    with pytest.raises(ValueError, match="valid profiles: physical, paper"):
+    with pytest.raises(ValueError, match=f"valid profiles: {valid}"):
         TrainConfig(system=name, reward="quadratic", profile="papr")
+
+
+def test_double_pendulum_physical_is_fully_actuated_and_old_runs_are_elbow_only():
+    env = gym.make(IDS["double_pendulum"]).unwrapped
+    assert env.system.name == "fully_actuated_double_pendulum" and env.action_space.shape == (2,)
+    elbow = gym.make(IDS["double_pendulum"], profile="elbow").unwrapped
+    assert elbow.system.name == "double_pendulum" and elbow.max_action == 2.0
+    old = TrainConfig(system="double_pendulum", reward="sparse", profile="elbow").to_dict()
+    del old["profile"]
+    assert TrainConfig.from_dict(old).profile == "elbow"
 
 
 def test_physical_is_the_default_and_old_configs_read_as_physical():
