@@ -92,7 +92,7 @@ REST_NOISE = 0.05
 #: track is ±2.4 m) while leaving most of the 2 N to exploration.
 CART_CENTRING = (2.0, 2.0)
 
-_STARTS = ("rest", "random")
+_STARTS = ("rest", "random", "box")
 
 
 @dataclass(frozen=True)
@@ -103,9 +103,10 @@ class Recipe:
     ----------
     system : str
         Registered name of the system.
-    start : {"rest", "random"}
-        Episodes start at rest plus uniform noise of ``REST_NOISE``, or
-        uniformly over the landscape box (angles anywhere).
+    start : {"rest", "random", "box"}
+        Episodes start at rest plus uniform noise of ``REST_NOISE``,
+        uniformly over the landscape box (angles anywhere), or uniformly in
+        ``box`` (angles wrapped).
     n_episodes : int
     seed : int
         Seeds both the start states and the action noise.
@@ -116,6 +117,18 @@ class Recipe:
     feedback : tuple of tuple of float, optional
         Gains ``K`` of shape (m, n): the applied action is
         ``clip(u_OU - K s, -limit, limit)``.
+    substeps : int, default=SUBSTEPS
+    integrator : {"rk4", "euler"}, default="rk4"
+    action_limit : float, optional
+        Default the system's ``facts.action_limit``.
+    box : ((float, ...), (float, ...)), optional
+        ``(centre, half_width)`` of the starts for ``start="box"``.
+    state_limits : tuple of float, optional
+        ``|s_i|`` clipped to these after every step (``inf``: free), as a
+        task that clips its rates or clamps its cart does.
+
+    The RL task profiles (``rl.tasks``) whose datasets these are hold the
+    same numbers; ``tests/rl/test_profiles.py`` checks that they agree.
     """
 
     system: str
@@ -125,6 +138,11 @@ class Recipe:
     n_steps: int = EPISODE_STEPS
     correlation_time: float = 1.0
     feedback: tuple[tuple[float, ...], ...] | None = None
+    substeps: int = SUBSTEPS
+    integrator: str = "rk4"
+    action_limit: float | None = None
+    box: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    state_limits: tuple[float, ...] | None = None
 
     @property
     def facts(self) -> _systems.SystemFacts:
@@ -133,8 +151,8 @@ class Recipe:
 
     @property
     def max_action(self) -> float:
-        """Actuator limit of the system's RL task (``facts.action_limit``)."""
-        return self.facts.action_limit
+        """Actuator limit: ``action_limit``, else the system's ``facts.action_limit``."""
+        return self.facts.action_limit if self.action_limit is None else self.action_limit
 
     @property
     def dt(self) -> float:
@@ -142,8 +160,12 @@ class Recipe:
         return self.facts.control_dt
 
     def make_system(self) -> System:
-        """The system at the RL control step (0.1 s, 10 RK4 substeps)."""
-        return _systems.get(self.system, dt=self.dt, substeps=SUBSTEPS)
+        """The system at the RL control step (0.1 s, 10 RK4 substeps unless the recipe says)."""
+        if self.integrator == "rk4":  # the keyword only where it is not the default
+            return _systems.get(self.system, dt=self.dt, substeps=self.substeps)
+        return _systems.get(
+            self.system, dt=self.dt, substeps=self.substeps, integrator=self.integrator
+        )
 
     def starts(self, rng: np.random.Generator) -> np.ndarray:
         """Start states of the episodes, shape (n_episodes, n)."""
@@ -151,6 +173,9 @@ class Recipe:
         n = system.state_dim
         if self.start == "rest":
             return rng.uniform(-REST_NOISE, REST_NOISE, size=(self.n_episodes, n))
+        if self.start == "box":
+            centre, half = (np.asarray(v, dtype=float) for v in self.box)
+            return system.wrap(rng.uniform(centre - half, centre + half, (self.n_episodes, n)))
         if self.start != "random":
             raise ValueError(f"start={self.start!r} must be one of {_STARTS}")
         box = [
@@ -171,15 +196,20 @@ class Recipe:
             correlation_time=self.correlation_time,
             feedback=self.feedback,
             seed=np.random.default_rng(action_seed),
+            state_limits=self.state_limits,
         )
 
     def describe(self) -> str:
         """One line for humans: what the recipe records."""
-        start = (
-            f"from rest (±{REST_NOISE} noise)"
-            if self.start == "rest"
-            else "from uniform random states"
-        )
+        start = {
+            "rest": f"from rest (±{REST_NOISE} noise)",
+            "random": "from uniform random states",
+            "box": f"uniform in {self.box[0]} ± {self.box[1]}" if self.box else "",
+        }[self.start]
+        if self.state_limits is not None:
+            start += f", |state| clipped to {self.state_limits} each step"
+        if (self.substeps, self.integrator) != (SUBSTEPS, "rk4"):
+            start += f", {self.substeps} {self.integrator} step(s) per control step"
         fb = "" if self.feedback is None else f", cart centring K={list(self.feedback[0])}"
         return (
             f"{self.n_episodes} episodes × {self.n_steps} steps of {self.dt} s {start}; "
@@ -223,6 +253,46 @@ def _cart_feedback() -> tuple[tuple[float, ...], ...]:
     return ((k_x, k_v, 0.0, 0.0),)
 
 
+_INF = float("inf")
+_PI = float(np.pi)
+#: The authors' tasks as recipe keywords: one step per control step, their
+#: actuator limits, their resets (``box``) and per-step clipping.
+_PAPER = {
+    "pendulum": {
+        "substeps": 1,
+        "action_limit": 1.25,
+        "box": ((0.0, 0.0), (_PI / 64, 8.0)),
+        "state_limits": (_INF, 8.0),
+    },
+    "cartpole": {
+        "substeps": 1,
+        "action_limit": 2.0,
+        "box": ((0.0, 0.0, 0.0, 0.0), (2.0, 1.0, _PI / 2, 8.0)),
+        "state_limits": (2.0, _INF, _INF, 8.0),
+    },
+    "double_pendulum": {
+        "substeps": 1,
+        "integrator": "euler",
+        "action_limit": 7.0,
+        "box": ((0.0, 0.0, _PI, 0.0), (_PI / 64, 4.0, _PI / 64, 4.0)),
+        "state_limits": (_INF, 4.0, _INF, 1.0),
+    },
+}
+#: Their random resets: every angle anywhere, the other half-widths as their reset's.
+_PAPER_RANDOM_HALF = {
+    "pendulum": (_PI, 8.0),
+    "cartpole": (2.0, 1.0, _PI, 8.0),
+    "double_pendulum": (_PI, 4.0, _PI, 4.0),
+}
+
+
+def _paper(task: str, random: bool = False) -> dict:
+    out = dict(_PAPER[task])
+    if random:
+        out["box"] = (tuple(0.0 for _ in _PAPER_RANDOM_HALF[task]), _PAPER_RANDOM_HALF[task])
+    return out
+
+
 # Sizes: the double pendulum needs the most data (a 4-D chaotic flow; the
 # prototype reached Spearman 0.93 with 160k transitions, 0.83-0.86 with 40k),
 # the pendulum the least. 90% of the episodes train, 10% are held out.
@@ -239,6 +309,29 @@ _RECIPES = {
     ),
     "fully_actuated_double_pendulum-random": Recipe(
         "fully_actuated_double_pendulum", "random", 900, seed=402
+    ),
+    # The authors' tasks (rl.tasks' "paper" profiles): their steps, limits,
+    # clipping, resets ("-paper") and random resets ("-paper-random").
+    "pendulum-paper": Recipe("pendulum", "box", 200, seed=111, **_PAPER["pendulum"]),
+    "pendulum-paper-random": Recipe(
+        "pendulum", "box", 200, seed=112, **_paper("pendulum", random=True)
+    ),
+    "cartpole-paper": Recipe(
+        "cartpole_paper", "box", 500, seed=211, feedback=_cart_feedback(), **_PAPER["cartpole"]
+    ),
+    "cartpole-paper-random": Recipe(
+        "cartpole_paper",
+        "box",
+        500,
+        seed=212,
+        feedback=_cart_feedback(),
+        **_paper("cartpole", random=True),
+    ),
+    "double_pendulum-paper": Recipe(
+        "double_pendulum", "box", 900, seed=311, **_PAPER["double_pendulum"]
+    ),
+    "double_pendulum-paper-random": Recipe(
+        "double_pendulum", "box", 900, seed=312, **_paper("double_pendulum", random=True)
     ),
 }
 
@@ -277,6 +370,30 @@ _CHECKSUMS: dict[str, tuple[str, str]] = {
     "fully_actuated_double_pendulum-random": (
         "1473d820a3f033717af24b46f32092acfad2d8824e9bf37e6eb19e04893deeae",
         "e3fc1edb486de4121e611a801bb723bb083645cc4202c5e061ef5d503b6aa406",
+    ),
+    "pendulum-paper": (
+        "7e94369e9439fdedcbca22b9757075ba980e37faf6fceca264a0101281ee460e",
+        "bf5f4c6e2a8204e65d5432b68bf76e9180328cb8258e322b3e9c63aea7f995c1",
+    ),
+    "pendulum-paper-random": (
+        "493ff3ef89d98194b5caa337e05c42ddcc6f5efa9d572307b4b719f0a07d9692",
+        "cc94c63ff1fc7bdc986e4cc28b1cd1397579b1a2a8d01c073696379d783ced27",
+    ),
+    "cartpole-paper": (
+        "66011f5bf7b0d1aed0daf617e1ac6ef8dee7b3cad016a7b508dd8490b18cf227",
+        "4764987b988721f6980c2d570638ed243409a5f05d42adab382027b1a404b55b",
+    ),
+    "cartpole-paper-random": (
+        "aed28c0ceb5df0a5cc847f818d353c7b78e625fe4405886eae4000fea53a9d32",
+        "217c06441d2cdd017f6c9f3b4a69f70f8a86c0a00bb15f6378170c2e27c42e4a",
+    ),
+    "double_pendulum-paper": (
+        "142471f55dbfa4061533b2503de578360a0c21ac6b561678d55102db6eb850ee",
+        "090b4b912d5447e7eacc514f655d35f00aca06b2d8eea0d456490f1499b692ef",
+    ),
+    "double_pendulum-paper-random": (
+        "8661bd8847616a8b4dee979347cf1a263bf674c24bb97d37f2811030ff419b3e",
+        "1304d0510d8477cb8f2b170540990457a174a43734b36911470f0c9a67997df4",
     ),
 }
 
@@ -326,6 +443,8 @@ def find_builtin(name: str) -> BuiltinDataset | None:
     """
     key = str(name).strip().lower()
     key = key[:-4] if key.endswith(".npz") else key
+    if key in BUILTIN:  # e.g. "pendulum-paper-random"
+        return BUILTIN[key]
     system, dash, start = key.rpartition("-")  # "<system>-<start>"
     return BUILTIN.get(system.replace("-", "_") + dash + start)
 
@@ -463,6 +582,7 @@ def record_exploration(
     correlation_time: float = 1.0,
     feedback=None,
     seed: int | np.random.Generator | None = None,
+    state_limits=None,
 ) -> TrajectoryDataset:
     """Record episodes driven by bounded exploratory actions, as a robot would.
 
@@ -493,6 +613,9 @@ def record_exploration(
     feedback : array_like of shape (m, n), optional
         State feedback ``K`` (e.g. to keep a cart on its track); default none.
     seed : int or numpy.random.Generator, optional
+    state_limits : array_like of shape (n,), optional
+        After every step each coordinate is clipped to ``±state_limits``
+        (``inf``: free): a task's rate clipping or position clamp.
 
     Returns
     -------
@@ -518,6 +641,9 @@ def record_exploration(
     gains = np.zeros((m, n)) if feedback is None else np.asarray(feedback, dtype=float)
     if gains.shape != (m, n) or not np.all(np.isfinite(gains)):
         raise ValueError(f"feedback must be finite gains of shape ({m}, {n}), got {gains.shape}")
+    limits = None if state_limits is None else np.asarray(state_limits, dtype=float)
+    if limits is not None and (limits.shape != (n,) or np.any(limits <= 0)):
+        raise ValueError(f"state_limits must be {n} positive bounds (inf: free), got {limits}")
     rng = np.random.default_rng(seed)
     rho = np.exp(-system.dt / tau)
     innovation = scale * np.sqrt(1.0 - rho**2)
@@ -531,6 +657,8 @@ def record_exploration(
         if k == n_steps:
             break
         x = system.step(x, a)
+        if limits is not None:
+            x = np.clip(x, -limits, limits)
         u = rho * u + innovation * rng.standard_normal((n_ep, m))
         if not np.all(np.isfinite(x)):
             raise ValueError(f"the system diverged after {k + 1} step(s)")

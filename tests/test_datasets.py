@@ -106,7 +106,7 @@ def test_each_file_is_recorded_under_its_systems_task(name):
     assert ds.n_samples == entry.n_samples
     assert np.all(ds.episode_lengths() == bd.EPISODE_STEPS + 1)
     # Actions within the actuator limit, and the limit reached (OU std = limit).
-    limit = facts.action_limit
+    limit = entry.recipe.max_action  # the facts' unless the recipe (a profile) sets its own
     assert np.abs(ds.actions).max() <= limit * (1 + 1e-6)
     assert np.abs(ds.actions).max() >= limit * (1 - 1e-6)
 

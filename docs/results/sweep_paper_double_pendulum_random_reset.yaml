@@ -5,7 +5,7 @@
 #   suple sweep docs/results/sweep_paper_double_pendulum.yaml
 #   suple sweep docs/results/sweep_paper_double_pendulum_random_reset.yaml
 #   suple sweep docs/results/sweep_paper_double_pendulum_sb3.yaml   # the authors' SAC settings
-#   suple table docs/results/runs/paper_double_pendulum --out docs/results/paper_double_pendulum
+#   suple table docs/results/runs/paper_double_pendulum_random_reset --out docs/results/paper_double_pendulum_random_reset
 #
 # Not run yet. Budget as sweep_double_pendulum.yaml (about 5 CPU-hours), plus
 # the 41^4 model landscape once (2.8 million states: about 15 CPU-minutes,

@@ -180,3 +180,26 @@ def test_paper_lyapunov_reward_is_log2_at_the_nearest_grid_point(tmp_path):
     expected = suple(model_spectrum(fine, on_grid, horizon=4, base=2))
     np.testing.assert_allclose(reward(on_grid), expected, rtol=1e-9)
     np.testing.assert_allclose(reward(off_grid), expected, rtol=1e-9)  # nearest point
+
+
+@pytest.mark.parametrize("name", ["pendulum", "cartpole", "double_pendulum"])
+def test_paper_datasets_are_recorded_on_the_profiles_task(name):
+    from lyapest.datasets import BUILTIN, load_builtin
+
+    profile = get_task(name).profile("paper")
+    system = profile.make_system()
+    velocity, position = profile.limit_arrays(system)
+    for dataset, centre, half in [
+        (profile.dataset, profile.reset_centre, profile.reset_half_width),
+        (f"{profile.dataset}-random", profile.random_centre, profile.random_half_width),
+    ]:
+        recipe = BUILTIN[dataset].recipe
+        assert recipe.make_system().__repr__() == system.__repr__()
+        assert recipe.max_action == profile.action_limit
+        np.testing.assert_allclose(recipe.box, (centre, half))
+        np.testing.assert_array_equal(recipe.state_limits, np.minimum(velocity, position))
+    ds = load_builtin(profile.dataset)  # checksum-verified
+    limits = np.minimum(velocity, position)
+    # Every state after a step is clipped (a reset's rates may exceed them: theirs too).
+    stepped = np.r_[False, ds.episode_ids[1:] == ds.episode_ids[:-1]]
+    assert np.all(np.abs(ds.states[stepped]) <= limits.astype(np.float32) + 1e-6)
