@@ -314,3 +314,45 @@ def test_load_results_counts_unfinished_runs_and_refuses_empty_folders(tmp_path)
     (tmp_path / "a" / RESULT_FILE).write_text('{"config": {}}')
     with pytest.raises(ValueError, match="is not a result of suple train"):
         load_results(tmp_path)
+
+
+# -- the task profiles' sweeps -------------------------------------------------------------
+@pytest.mark.parametrize(
+    "name, n_runs, profile, random_reset",
+    [
+        ("sweep_paper_pendulum_cartpole.yaml", 2 * 6 * 3, "paper", False),
+        ("sweep_paper_double_pendulum.yaml", 6 * 3, "paper", False),
+        ("sweep_paper_double_pendulum_random_reset.yaml", 6 * 3, "paper", True),
+        ("sweep_paper_double_pendulum_sb3.yaml", 2, "paper", False),
+        ("sweep_physical_double_pendulum.yaml", 6 * 3, "physical", False),
+        ("sweep_physical_double_pendulum_random_reset.yaml", 6 * 3, "physical", True),
+    ],
+)
+def test_the_profile_sweep_files_are_valid(name, n_runs, profile, random_reset):
+    path = Path(__file__).resolve().parents[2] / "docs" / "results" / name
+    runs = SweepConfig.from_yaml(path).runs()
+    assert len(runs) == n_runs
+    assert {(r.profile, r.random_reset) for r in runs} == {(profile, random_reset)}
+    if name.endswith("_sb3.yaml"):  # the authors' SAC settings
+        assert {(r.algorithm, r.net_arch, r.n_envs, r.seed) for r in runs} == {
+            ("sac", (256, 256), 1, 0)
+        }
+        assert {r.label for r in runs} == {"suple-model", "quadratic"}
+
+
+def test_a_tiny_paper_sweep_trains_every_reward_source(tmp_path):
+    # One cell per reward source on the authors' pendulum, and the authors'
+    # double pendulum (Euler steps, clipped rates) with a coarse model landscape.
+    sweep = sweep_of(
+        tmp_path,
+        systems=["pendulum", "double_pendulum"],
+        rewards=["suple-model", "suple-dataset", "suple-online", "sparse"],
+        train={**TINY, "learning_starts": 200, "profile": "paper", "grid": 5},
+    )
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        report = run_sweep(sweep, executor=pool, progress=False)
+    assert report.ok and len(report.finished) == 8, report.failed
+    for run in map(Path, report.finished):
+        result = json.loads((run / RESULT_FILE).read_text())
+        assert result["config"]["profile"] == "paper"
+        assert np.isfinite(result["final"]["test_error"])
