@@ -178,8 +178,14 @@ class Task:
         return value
 
     def make_system(self) -> System:
-        """The system of the task's physical profile (its variant, control step, substeps)."""
-        return self.profile().make_system()
+        """The task's own system at its control step and substeps.
+
+        That is the system of its ``legacy_profile`` (for the double
+        pendulum the elbow-only acrobot, whose ``physical`` profile is the
+        fully actuated variant); a profile's system is
+        ``task.profile(name).make_system()``.
+        """
+        return systems.get(self.system, dt=self.control_dt, substeps=self.substeps)
 
 
 _TASKS: dict[str, Task] = {}

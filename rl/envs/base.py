@@ -1,19 +1,19 @@
 """What the three swing-up environments share: stepping a lyapest system, observations, frames.
 
 An environment owns no physics: it holds a :class:`lyapest.systems.System`
-built by its task (:mod:`rl.tasks`: ``dt = 0.1`` s and 10 RK4 substeps),
-scales the agent's action from [-1, 1] to the actuator's limit (default the
-system's ``facts.action_limit``), and advances the state with
-``system.step``. Subclasses say which system, the observation bounds and how
-to draw a frame.
+built by its task profile (:mod:`rl.profiles`, chosen by ``profile=``; the
+``physical`` default: ``dt = 0.1`` s and 10 RK4 substeps), scales the agent's
+action from [-1, 1] to the profile's actuator limit, advances the state with
+``system.step`` and applies the profile's clipping. Subclasses say which
+system, the observation bounds and how to draw a frame.
 
 Observations, in state order: every angle becomes ``(cos, sin)``, every other
 coordinate is kept, clipped to ``±observation_limits`` (the raw, unclipped
 state is in ``info["state"]``). ``reset`` starts at rest (all zeros) plus
-uniform noise of ``±rest_noise`` on every coordinate, or, with
-``random_reset=True``, uniformly over the box of the system's default
-landscape ranges (``facts.ranges``) with angles anywhere (auxiliary
-exploration).
+uniform noise of ``±rest_noise`` on every coordinate (or in the profile's
+reset box), or, with ``random_reset=True``, uniformly over the box of the
+system's default landscape ranges (``facts.ranges``) with angles anywhere
+(or the profile's random box: auxiliary exploration).
 """
 
 from __future__ import annotations
