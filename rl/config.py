@@ -62,11 +62,12 @@ class TrainConfig:
         transition. The step counts (``total_steps``, ``eval_every``,
         ``checkpoint_every``, ``refit_every``) must be multiples of it.
     random_reset : bool, default=False
-        Train from random states (auxiliary exploration) instead of rest;
-        tests always start at rest.
+        Train from random states (auxiliary exploration) instead of the
+        profile's reset; tests always start from the profile's reset.
     dataset : str, optional
         ``source="dataset"``: a ``.npz``/``.csv`` file or a built-in name
-        (:func:`lyapest.datasets.load_builtin`); default ``"<system>-rest"``.
+        (:func:`lyapest.datasets.load_builtin`); default the profile's
+        (``"<system>-rest"``; ``paper``: ``"<system>-paper"``).
     horizon_seconds : float, optional
         Horizon of the Lyapunov rewards; default 0.4 s (pendulum, cart-pole),
         2 s (double pendulum), as in the paper.
