@@ -72,6 +72,11 @@ ROWS = {
         "bad-config/config.json is corrupt",
     ),
     "folder as sweep file": (["sweep", "{d}/sweeps"], 1, "is a folder; give its YAML file"),
+    "unknown profile": (
+        [*TRAIN, "--reward", "quadratic", "--profile", "authors", "--run-dir", "{d}/run-p"],
+        1,
+        "unknown profile 'authors' for pendulum; valid profiles: physical, paper",
+    ),
 }
 
 
