@@ -8,7 +8,7 @@ checksums and coverage, as ``datasets/README.md`` lists them.
 
 Usage::
 
-    python datasets/make_datasets.py                 # all eight files, into datasets/
+    python datasets/make_datasets.py                 # every file, into datasets/
     python datasets/make_datasets.py --only pendulum-rest
     python datasets/make_datasets.py --check         # regenerate in memory, compare
     python datasets/make_datasets.py --out /tmp/ds   # somewhere else
