@@ -42,6 +42,11 @@ class TrainConfig:
     ----------
     system : {"pendulum", "cartpole", "double_pendulum"}
     reward : {"quadratic", "sparse", "suple", "maxle"}
+    profile : {"physical", "paper"}, default="physical"
+        The task profile (:mod:`rl.profiles`): system variant, integrator,
+        limits, resets, reward forms and default dataset. Runs recorded
+        before profiles existed read as the task's ``legacy_profile``
+        (``"physical"``; the double pendulum's ``"elbow"``).
     algorithm : {"sac", "sbx-sac"}, default="sac"
         The SAC implementation, :data:`rl.algorithms.ALGORITHMS`.
     source : {"model", "dataset", "online"}, optional
@@ -57,11 +62,12 @@ class TrainConfig:
         transition. The step counts (``total_steps``, ``eval_every``,
         ``checkpoint_every``, ``refit_every``) must be multiples of it.
     random_reset : bool, default=False
-        Train from random states (auxiliary exploration) instead of rest;
-        tests always start at rest.
+        Train from random states (auxiliary exploration) instead of the
+        profile's reset; tests always start from the profile's reset.
     dataset : str, optional
         ``source="dataset"``: a ``.npz``/``.csv`` file or a built-in name
-        (:func:`lyapest.datasets.load_builtin`); default ``"<system>-rest"``.
+        (:func:`lyapest.datasets.load_builtin`); default the profile's
+        (``"<system>-rest"``; ``paper``: ``"<system>-paper"``).
     horizon_seconds : float, optional
         Horizon of the Lyapunov rewards; default 0.4 s (pendulum, cart-pole),
         2 s (double pendulum), as in the paper.
@@ -119,6 +125,7 @@ class TrainConfig:
 
     system: str = "pendulum"
     reward: str = "quadratic"
+    profile: str = "physical"
     algorithm: str = "sac"
     source: str | None = None
     seed: int = 0
@@ -152,6 +159,7 @@ class TrainConfig:
             raise ValueError(
                 f"system={self.system!r} is unknown; valid systems: {', '.join(tasks.TASKS)}"
             )
+        set_(self, "profile", tasks.get(self.system).profile(self.profile).name)
         if self.reward not in REWARDS:
             raise ValueError(
                 f"reward={self.reward!r} is unknown; valid rewards: {', '.join(REWARDS)}"
@@ -206,7 +214,7 @@ class TrainConfig:
                     f"{name}={getattr(self, name)} must be a multiple of n_envs={self.n_envs}: "
                     f"each step collects {self.n_envs} transitions"
                 )
-        episode = tasks.get(self.system).episode_steps
+        episode = tasks.get(self.system).profile(self.profile).episode_steps
         if self.source == "online" and self.learning_starts < episode:
             raise ValueError(
                 f"learning_starts={self.learning_starts} must be at least one episode "
@@ -227,14 +235,19 @@ class TrainConfig:
 
     @property
     def path(self) -> Path:
-        """The run folder: ``run_dir`` or ``runs/<system>/<label>/seed<seed>``."""
+        """The run folder: ``run_dir`` or ``runs/<system>[-<profile>]/<label>/seed<seed>``.
+
+        The profile is in the name unless it is ``physical`` (the folders of
+        runs made before profiles existed).
+        """
         if self.run_dir is not None:
             return Path(self.run_dir)
-        return Path("runs") / self.system / self.label / f"seed{self.seed}"
+        task = self.system if self.profile == "physical" else f"{self.system}-{self.profile}"
+        return Path("runs") / task / self.label / f"seed{self.seed}"
 
     def env_kwargs(self) -> dict[str, Any]:
         """Keywords of the environment, for training and for the test trajectories."""
-        return dict(self.env_options)
+        return {**self.env_options, "profile": self.profile}
 
     def to_dict(self) -> dict[str, Any]:
         """The fields, JSON-ready."""
@@ -257,6 +270,9 @@ class TrainConfig:
         """
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(values) - names)
+        if "profile" not in values and values.get("system") in tasks.TASKS:
+            # Written before profiles existed: the task it ran then.
+            values = {**values, "profile": tasks.TASKS[values["system"]].legacy_profile}
         if unknown:
             raise ValueError(
                 f"unknown option(s) {', '.join(map(repr, unknown))}; "

@@ -134,11 +134,12 @@ def evaluate_policy(
     threshold : float, default=0.2
         Success threshold in rad.
     env_kwargs : mapping, optional
-        Keywords of the environment (e.g. ``max_torque``); its
+        Keywords of the environment (e.g. ``max_torque``, ``profile``); its
         ``random_reset`` is ignored (see the next parameter).
     random_reset : bool, default=False
-        Start from the environment's random reset instead of rest, for the
-        record (the paper's test error and every table start from rest).
+        Start from the environment's random reset instead of its reset (the
+        profile's: rest for the physical profiles, the authors' for
+        ``paper``), for the record; every table starts from the reset.
 
     Returns
     -------
@@ -160,7 +161,7 @@ def evaluate_policy(
     n_trajectories = int(n_trajectories)
     kwargs = {**dict(env_kwargs or {}), "random_reset": bool(random_reset)}
     envs = [gym.make(task.env_id, **kwargs).unwrapped for _ in range(n_trajectories)]
-    n_steps = task.episode_steps
+    n_steps = envs[0].profile.episode_steps
     for i, env in enumerate(envs):
         env.reset(seed=seed + i)
     sys_obj = envs[0].system

@@ -6,7 +6,6 @@ See :mod:`lyapest.compare` for the definitions; :func:`compare` returns a
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -459,9 +458,7 @@ def compare(
             "order": order,
             "n_neighbors": None if maps is None else maps.n_neighbors_,
             "fit_dimension": p,
-            "system_parameters": jsonable(
-                {f.name: getattr(system, f.name) for f in dataclasses.fields(system)}
-            ),
+            "system_parameters": jsonable(system.parameters),
         },
         "coverage": summary,
         "held_out": held_out,

@@ -15,7 +15,7 @@ from __future__ import annotations
 # The benchmark zoo lives in its own namespace: systems.get("zoo.chua").
 from lyapest.systems import zoo
 from lyapest.systems.base import FlowSystem, MapSystem, System, SystemFacts
-from lyapest.systems.cartpole import CartPole
+from lyapest.systems.cartpole import CartPole, PaperCartPole
 from lyapest.systems.chaotic import Henon, Logistic, Lorenz, Rossler
 from lyapest.systems.double_pendulum import DoublePendulum, FullyActuatedDoublePendulum
 from lyapest.systems.from_step import StepSystem, from_step
@@ -30,6 +30,7 @@ __all__ = [
     "MapSystem",
     "Pendulum",
     "CartPole",
+    "PaperCartPole",
     "DoublePendulum",
     "FullyActuatedDoublePendulum",
     "Lorenz",

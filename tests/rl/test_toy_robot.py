@@ -29,6 +29,7 @@ ENV_ID = "lyapest-test/ToyPendulum-v0"
 SYSTEM_FILES = Path(__file__).parent / "toy_systems"
 BUILT_IN = [
     "cartpole",
+    "cartpole_paper",
     "double_pendulum",
     "fully_actuated_double_pendulum",
     "henon",

@@ -12,6 +12,7 @@ from lyapest.systems import LinearMap, Pendulum
 def test_every_built_in_module_registers_its_systems():
     assert systems.available() == [
         "cartpole",
+        "cartpole_paper",
         "double_pendulum",
         "fully_actuated_double_pendulum",
         "henon",
