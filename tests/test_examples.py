@@ -6,6 +6,7 @@ with a margin (Pendulum-v1: 0.9948 at 2000 transitions; Acrobot-v1: 0.9895 at
 """
 
 import importlib.util
+import json
 from pathlib import Path
 
 import pytest
@@ -48,3 +49,28 @@ def test_coordinate_conventions_example():
         (short, short_sum), (long, long_sum) = changes[label, 5], changes[label, 25]
         assert short > 0.5 and long < 0.6 * short
         assert max(short_sum, long_sum) < 1e-10
+
+
+def test_gym_acrobot_report_by_import_path(tmp_path, monkeypatch, render_html):
+    """``lyapest compare`` on Acrobot-v1 from a custom system path and a recorded file."""
+    pytest.importorskip("gymnasium")
+    import gymnasium as gym
+
+    from lyapest.cli import main
+    from lyapest.plotting.reports import FIGURES
+
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    acrobot = _load("gym_acrobot")
+    data = tmp_path / "acrobot.npz"
+    acrobot.record(gym.make("Acrobot-v1"), 4000, seed=0).save(data)
+    out = tmp_path / "report"
+    args = ["compare", "--system", "gym_acrobot:acrobot_system", "--dataset", str(data)]
+    fast = ["--grid", "9", "--n-test", "300", "--sizes", "0.5,1", "--neighbor-factors", "2"]
+    assert main([*args, *fast, "--out", str(out), "--quiet"]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    # Measured 0.981 at these 4000 transitions (0.9952 at 20k: docs/reports/acrobot-v1).
+    assert metrics["system"] == "acrobot_v1" and metrics["suple_spearman"] > 0.95
+    assert "--system gym_acrobot:acrobot_system" in (out / "report.md").read_text()
+    dom = render_html(out / "report.html")
+    n = len(set(FIGURES.values()))
+    assert f"images decoded: {n} of {n}" in dom, dom[-500:]
