@@ -241,7 +241,7 @@ def _embedded_message(dataset, issues: list[CoordinateIssue]) -> str:
         "pair to an angle with np.arctan2(sin, cos) and declare its period 2π:\n    "
         + "\n    ".join(lines)
         + "\n(the second column of each pair is taken as the sine; swap them if it is the "
-        "cosine), or pass check_coordinates='ignore' (lyapest estimate: "
+        "cosine), or pass check_coordinates='ignore' (command line: "
         "--check-coordinates ignore) if these coordinates are not an angle."
     )
 
@@ -265,7 +265,7 @@ def _period_message(dataset, issues: list[CoordinateIssue]) -> str:
         "Declare it with "
         "periods=:\n    dataset = "
         + _dataset_call(dataset, periods)
-        + "\nor pass check_coordinates='ignore' (lyapest estimate: --check-coordinates "
+        + "\nor pass check_coordinates='ignore' (command line: --check-coordinates "
         "ignore) if the coordinate is not periodic."
     )
 

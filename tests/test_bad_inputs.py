@@ -83,7 +83,7 @@ CLI_ROWS = {
     "unknown parameter": (
         ["spectrum", "--system", "pendulum", "--param", "l=-1", "--x0", "1,0"],
         2,
-        "no parameter 'l'; its parameters are dt, substeps, mass, length",
+        "no parameter 'l'; its parameters are dt, substeps, integrator, mass, length",
     ),
     "negative length": (
         ["spectrum", "--system", "pendulum", "--param", "length=-1", "--x0", "1,0"],
@@ -156,7 +156,7 @@ API_ROWS = {
     ),
     "unknown parameter": (
         lambda: systems.get("pendulum", l=1.0),
-        "no parameter 'l'; its parameters are dt, substeps, mass, length, gravity, damping",
+        "no parameter 'l'; its parameters are dt, substeps, integrator, mass, length, gravity, damping",
     ),
     "global_spectrum escaping orbit": (
         lambda: global_spectrum(systems.get("henon"), x0=[10, 10], n_steps=2000),

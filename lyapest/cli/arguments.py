@@ -203,6 +203,33 @@ def _add_system_arguments(
     )
 
 
+def _add_fit_check_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--check-coordinates`` and ``--actions``: what the data-fitting commands share."""
+    parser.add_argument(
+        "--check-coordinates",
+        choices=("raise", "warn", "ignore"),
+        default="raise",
+        help="embedded angles (cos/sin pairs) and undeclared periodic coordinates: refuse "
+        "the data (raise, default), warn, or ignore",
+    )
+    parser.add_argument(
+        "--actions",
+        choices=("auto", "continuous", "discrete"),
+        default="auto",
+        help="discrete actions are matched exactly (auto: at most 16 distinct values)",
+    )
+
+
+def _fit_check_params(args: argparse.Namespace) -> dict[str, str]:
+    """The estimator parameters the fit-check flags set, where they differ from the defaults."""
+    params = {}
+    if args.check_coordinates != "raise":
+        params["check_coordinates"] = args.check_coordinates
+    if args.actions != "auto":
+        params["action_kind"] = args.actions
+    return params
+
+
 def _add_progress_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--progress",

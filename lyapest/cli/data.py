@@ -10,9 +10,11 @@ from pathlib import Path
 import numpy as np
 
 from lyapest.cli.arguments import (
+    _add_fit_check_arguments,
     _add_progress_argument,
     _add_system_arguments,
     _existing_files,
+    _fit_check_params,
     _load_dataset,
     _log_base,
     _make_system,
@@ -54,19 +56,7 @@ def _add_estimate(subparsers) -> None:
         default=None,
         help="polynomial order of the local maps (default: from the dimension)",
     )
-    parser.add_argument(
-        "--check-coordinates",
-        choices=("raise", "warn", "ignore"),
-        default="raise",
-        help="embedded angles (cos/sin pairs) and undeclared periodic coordinates: refuse "
-        "the data (raise, default), warn, or ignore",
-    )
-    parser.add_argument(
-        "--actions",
-        choices=("auto", "continuous", "discrete"),
-        default="auto",
-        help="discrete actions are matched exactly (auto: at most 16 distinct values)",
-    )
+    _add_fit_check_arguments(parser)
     parser.add_argument("--base", type=_log_base, default=None, help="logarithm base (2: bits)")
     parser.add_argument("--seed", type=_nonnegative_int, default=0, help="bootstrap seed (0)")
     parser.add_argument(
@@ -101,8 +91,7 @@ def _run_estimate(args: argparse.Namespace) -> int:
         order=args.order,
         base=args.base,
         random_state=args.seed,
-        check_coordinates=args.check_coordinates,
-        action_kind=args.actions,
+        **_fit_check_params(args),
     )
     # Stages, not finer: the fit's chunks are internal to SampleLyapunov.
     stages = tqdm(total=3 if args.out else 2, unit="stage", disable=not _progress(args))
@@ -208,6 +197,7 @@ def _add_compare(subparsers) -> None:
         help="neighbour counts as multiples of the fit dimension (default 1.25,1.5,2,3,4)",
     )
     parser.add_argument("--seed", type=_nonnegative_int, default=0, help="split seed (0)")
+    _add_fit_check_arguments(parser)
     parser.add_argument("--out", type=Path, default=None, metavar="DIR", help="output folder")
     parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     parser.set_defaults(run=_run_compare)
@@ -245,6 +235,11 @@ def _compare_command(args: argparse.Namespace, dataset: str) -> str:
         ("--sizes", args.sizes),
         ("--neighbor-factors", args.neighbor_factors),
         ("--seed", args.seed or None),
+        (
+            "--check-coordinates",
+            None if args.check_coordinates == "raise" else args.check_coordinates,
+        ),
+        ("--actions", None if args.actions == "auto" else args.actions),
     ):
         if value is not None:
             parts += [option, str(value)]
@@ -296,6 +291,7 @@ def _run_compare(args: argparse.Namespace) -> int:
         dataset_info=info,
         seed=args.seed,
         progress=progress,
+        **({"estimator_params": params} if (params := _fit_check_params(args)) else {}),
     )
     earlier = _existing_files(args.out)
     written = write_report(result, args.out, command=_compare_command(args, args.dataset or spec))

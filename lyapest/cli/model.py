@@ -13,10 +13,12 @@ from pathlib import Path
 
 from lyapest.atomic import check_writable
 from lyapest.cli.arguments import (
+    _add_fit_check_arguments,
     _add_progress_argument,
     _add_system_arguments,
     _assignments,
     _existing_files,
+    _fit_check_params,
     _format_state,
     _load_dataset,
     _log_base,
@@ -188,6 +190,7 @@ def _add_landscape(subparsers) -> None:
         "dataset such as pendulum-random) with SampleLyapunov instead of the model; "
         "give --param dt=... if it was not recorded at the system's dt",
     )
+    _add_fit_check_arguments(parser)  # only with --dataset
     parser.add_argument(
         "--chunk-size",
         type=_positive_int,
@@ -279,7 +282,9 @@ def _run_landscape(args: argparse.Namespace) -> int:
         options["base"] = args.base
     else:
         # Grid states far from the data give degenerate fits by design: counted, not warned.
-        estimator = SampleLyapunov(horizon=horizon, base=args.base, on_degenerate="ignore")
+        estimator = SampleLyapunov(
+            horizon=horizon, base=args.base, on_degenerate="ignore", **_fit_check_params(args)
+        )
         options["spectra"] = estimator.fit(dataset)
 
     start = time.perf_counter()
