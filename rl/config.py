@@ -19,6 +19,7 @@ from rl import tasks
 from rl.algorithms import check_algorithm
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD
 from rl.rewards import LYAPUNOV_REWARDS, REWARDS, SOURCES
+from rl.trust_rewards import check_trust
 
 __all__ = ["TrainConfig"]
 
@@ -71,6 +72,10 @@ class TrainConfig:
         (online), :mod:`rl.tasks`.
     refit_every : int, default=5000
         ``source="online"``: steps between refits on the replay buffer (K).
+    trust : str, default="none"
+        ``source="dataset"`` or ``"online"``: what the reward pays outside
+        the data's coverage, :data:`rl.trust_rewards.TRUST_OPTIONS`; any
+        other than ``"none"`` appends ``+TRUST`` to the label.
     env_options : mapping, optional
         Extra keywords of the environment, e.g. ``{"max_torque": 1.25}``.
     learning_rate : float, default=4.04e-4
@@ -129,6 +134,7 @@ class TrainConfig:
     horizon_seconds: float | None = None
     grid: int | None = None
     refit_every: int = 5000
+    trust: str = "none"
     env_options: Mapping[str, Any] = field(default_factory=dict)
     learning_rate: float = 4.04e-4
     gamma: float = 0.9707
@@ -170,6 +176,12 @@ class TrainConfig:
             )
         if self.dataset is not None and self.source != "dataset":
             raise ValueError(f"dataset={self.dataset!r} applies only to source='dataset'")
+        check_trust(self.trust)
+        if self.trust != "none" and self.source not in ("dataset", "online"):
+            raise ValueError(
+                f"trust={self.trust!r} applies only to source='dataset' or 'online', "
+                f"not to {self.label!r}; leave it out"
+            )
         for name in _INT_FIELDS:
             low = 0 if name in ("seed", "learning_starts") else 1
             set_(self, name, _as_int(getattr(self, name), name, low))
@@ -222,8 +234,9 @@ class TrainConfig:
 
     @property
     def label(self) -> str:
-        """The reward and its source, e.g. ``"suple-online"`` or ``"sparse"``."""
-        return self.reward if self.source is None else f"{self.reward}-{self.source}"
+        """The reward and its source, e.g. ``"suple-online"``, ``"suple-dataset+cap"``."""
+        label = self.reward if self.source is None else f"{self.reward}-{self.source}"
+        return label if self.trust == "none" else f"{label}+{self.trust}"
 
     @property
     def path(self) -> Path:

@@ -35,6 +35,7 @@ from rl.landscape_cache import (
     sample_estimator_params,
 )
 from rl.rewards import LYAPUNOV_REWARDS, Reward
+from rl.trust_rewards import check_trust, grid_coverage_ratio, trust_transform
 
 __all__ = ["LandscapeReward", "OnlineLandscapeReward", "InterpolationCheck"]
 
@@ -116,6 +117,8 @@ class LandscapeReward(Reward):
         self.grid = grid
         self.source = source
         self.estimator = estimator or ModelEstimator(system, horizon).fit()
+        #: The trust option its landscape was built with (:mod:`rl.trust_rewards`).
+        self.trust = "none"
 
     @property
     def name(self) -> str:  # type: ignore[override]
@@ -183,6 +186,7 @@ class LandscapeReward(Reward):
         method: str = "linear",
         cache_dir: str | os.PathLike | None = None,
         progress: bool = False,
+        trust: str = "none",
     ) -> LandscapeReward:
         """The reward estimated from recorded data only, through a cached landscape.
 
@@ -199,6 +203,9 @@ class LandscapeReward(Reward):
         estimator_params : mapping, optional
             Parameters of :class:`lyapest.SampleLyapunov`
             (:func:`rl.landscape_cache.cached_dataset_landscape`).
+        trust : {"none", "cap", "shrink", "zero_outside", "optimistic"}, default="none"
+            What the reward pays outside the data's coverage
+            (:mod:`rl.trust_rewards`); inside, every option pays the landscape.
 
         Returns
         -------
@@ -207,10 +214,11 @@ class LandscapeReward(Reward):
         Raises
         ------
         ValueError
-            If the file is missing or not a dataset, or the data do not match
-            the system's layout or control step.
+            If the file is missing or not a dataset, the data do not match
+            the system's layout or control step, or ``trust`` is unknown.
         """
         _check_kind(kind)
+        check_trust(trust)
         dataset = resolve_dataset(dataset)
         horizon = _horizon_steps(system, horizon_seconds)
         grid = tasks.grids(system)[0] if grid is None else grid
@@ -226,15 +234,27 @@ class LandscapeReward(Reward):
         # The fit is cheap: with on_degenerate="ignore" the local maps at the
         # recorded samples wait for their first use (a cached landscape needs none).
         direct = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
-        return cls._from_landscape(
-            system, kind, land, grid, method, "dataset", direct.fit(dataset)
+        direct.fit(dataset)
+        ratio = None
+        if trust != "none":
+            ratio = grid_coverage_ratio(
+                land, dataset, direct.maps_.n_neighbors_, cache_dir=cache_dir
+            )
+        reward = cls._from_landscape(
+            system, kind, land, grid, method, "dataset", direct, (ratio, trust)
         )
+        reward.trust = trust
+        return reward
 
     @classmethod
     def _from_landscape(
-        cls, system, kind, land, grid, method, source, estimator
+        cls, system, kind, land, grid, method, source, estimator, trust=(None, "none")
     ) -> LandscapeReward:
         values = land.values("suple" if kind == "suple" else "max_le")
+        ratio, option = trust
+        if ratio is not None:
+            # Once per landscape: the lookups read the transformed grid.
+            values = trust_transform(values, ratio, option)
         interp = PeriodicGridInterpolator(land.axes, values, land.dims, system.periods, method)
         return cls(system, kind, interp, land.horizon, grid, source, estimator)
 
@@ -297,7 +317,7 @@ class LandscapeReward(Reward):
         return (
             f"LandscapeReward(system={self.system.name!r}, kind={self.kind!r}, "
             f"source={self.source!r}, horizon_seconds={self.horizon_seconds:g}, "
-            f"grid={self.grid!r})"
+            f"grid={self.grid!r}, trust={self.trust!r})"
         )
 
 
@@ -327,6 +347,9 @@ class OnlineLandscapeReward(Reward):
         Parameters of :class:`lyapest.SampleLyapunov`.
     method : str, default="linear"
         Interpolation method.
+    trust : {"none", "cap", "shrink", "zero_outside", "optimistic"}, default="none"
+        What each refit's landscape pays outside the coverage of the
+        transitions so far (:mod:`rl.trust_rewards`).
 
     Attributes
     ----------
@@ -363,8 +386,10 @@ class OnlineLandscapeReward(Reward):
         grid: str | int | Mapping | None = None,
         estimator_params: Mapping | None = None,
         method: str = "linear",
+        trust: str = "none",
     ) -> None:
         super().__init__(system)
+        self.trust = check_trust(trust)
         self.kind = _check_kind(kind)
         self.horizon = _horizon_steps(system, horizon_seconds)
         self.grid = tasks.grids(system)[1] if grid is None else grid
@@ -411,6 +436,7 @@ class OnlineLandscapeReward(Reward):
                 estimator_params=self.estimator_params,
                 method=self.method,
                 cache_dir=tmp,
+                trust=self.trust,
             )
         self.n_fits += 1
         self.n_transitions = dataset.n_transitions
@@ -424,7 +450,7 @@ class OnlineLandscapeReward(Reward):
         return (
             f"OnlineLandscapeReward(system={self.system.name!r}, kind={self.kind!r}, "
             f"horizon_seconds={self.horizon_seconds:g}, grid={self.grid!r}, "
-            f"n_fits={self.n_fits})"
+            f"trust={self.trust!r}, n_fits={self.n_fits})"
         )
 
 

@@ -301,6 +301,8 @@ def _make_lyapunov_reward(config: TrainConfig, system):
     options: dict[str, Any] = {"horizon_seconds": config.horizon_seconds}
     if config.grid is not None:
         options["grid"] = config.grid
+    if config.trust != "none":
+        options["trust"] = config.trust
     if config.source == "dataset":
         options["dataset"] = _load_dataset(config)
         options["progress"] = config.progress
