@@ -33,7 +33,6 @@ import numpy as np
 from scipy.stats import spearmanr
 
 import rl.tasks
-from lyapest.compare import Coverage
 from lyapest.conventions import seconds_to_steps
 from lyapest.datasets import load_builtin
 from lyapest.estimator import ModelEstimator
@@ -149,8 +148,10 @@ def print_tables(results: dict) -> None:
                 f"| {name} | {where} ({c['n_states']}) | {c['covered_fraction']:.0%} | "
                 f"{c['median_error']:.2f} | {cells} |"
             )
-    print("\n| dataset (grid) | upright | covered | trust | max outside / upright | "
-          "Spearman inside | outside | all |")
+    print(
+        "\n| dataset (grid) | upright | covered | trust | max outside / upright | "
+        "Spearman inside | outside | all |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for name, r in results.items():
         w = r["rewards"]

@@ -20,8 +20,14 @@ def test_transforms_leave_covered_values_and_follow_their_formulas():
     expected = {
         "none": values,
         "cap": [1, 3, 2, top, 0.5, 2.5],
-        "shrink": [1, 3, 2, mid + (top - mid) * np.exp(-3.0), mid + (0.5 - mid) * np.exp(-1.0),
-                   mid + 0.5 * np.exp(-0.5)],
+        "shrink": [
+            1,
+            3,
+            2,
+            mid + (top - mid) * np.exp(-3.0),
+            mid + (0.5 - mid) * np.exp(-1.0),
+            mid + 0.5 * np.exp(-0.5),
+        ],
         "zero_outside": [1, 3, 2, 0, 0, 0],
         "optimistic": [1, 3, 2, top, top, top],
     }
