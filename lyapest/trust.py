@@ -21,7 +21,7 @@ reliability measures taken from the estimator and its data alone (no model):
 
 Every measure grows as trust falls. Which one ranks the actual error best was
 measured against the model's exact spectra on the built-in rest-start
-datasets (``docs/landscapes.md``, "When to trust a data-driven reward";
+datasets (``docs/rl.md``, "When to trust a data-driven reward";
 ``docs/results/trust_calibration.py``).
 """
 

@@ -24,7 +24,7 @@ largest and ``m`` the median value over the covered grid states:
 
 ``M`` and ``m`` are numbers of the data's own landscape, not of a model; the
 measured bound against the model's upright value, and the choice among the
-options, are in ``docs/landscapes.md`` ("When to trust a data-driven
+options, are in ``docs/rl.md`` ("When to trust a data-driven
 reward"). The coverage ratios of a cached landscape's grid are cached beside
 it (:func:`grid_coverage_ratio`).
 """

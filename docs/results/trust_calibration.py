@@ -60,8 +60,10 @@ OUT = Path(__file__).with_name("trust_calibration.json")
 
 
 def rho(a: np.ndarray, b: np.ndarray) -> float:
-    """Spearman's rank correlation (nan for fewer than three points)."""
-    return float(spearmanr(a, b).statistic) if a.size > 2 else float("nan")
+    """Spearman's rank correlation (nan for fewer than three points or a constant)."""
+    if a.size < 3 or np.ptp(a) == 0 or np.ptp(b) == 0:
+        return float("nan")
+    return float(spearmanr(a, b).statistic)
 
 
 def calibrate(system, dataset, horizon: int, grid: int) -> dict:
@@ -137,7 +139,7 @@ def main(names: list[str]) -> None:
 
 
 def print_tables(results: dict) -> None:
-    """The two Markdown tables of docs/landscapes.md."""
+    """The two Markdown tables of docs/rl.md."""
     measures = ("start_ratio", "path_ratio", "relative_residual", "radius", "bootstrap")
     print("\n| dataset | states | covered | median error | " + " | ".join(measures) + " |")
     print("|---|---|---|---|" + "---|" * len(measures))

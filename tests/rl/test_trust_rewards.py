@@ -8,6 +8,7 @@ from lyapest.estimator import ModelEstimator
 from lyapest.spectrum import suple
 from rl import tasks
 from rl.config import TrainConfig
+from rl.landscape_cache import cached_dataset_landscape
 from rl.lyapunov_rewards import LandscapeReward, OnlineLandscapeReward
 from rl.trust_rewards import TRUST_OPTIONS, grid_coverage_ratio, trust_transform
 
@@ -64,23 +65,15 @@ def test_outside_coverage_no_state_pays_more_than_the_model_upright(pendulum_rew
     upright = float(suple(ModelEstimator(system, 10).fit().spectrum(system.upright)))
     interp = plain.interpolator
     grid = np.stack(np.meshgrid(*interp.axes, indexing="ij"), axis=-1).reshape(-1, 2)
-    ratio = grid_coverage_ratio(
-        _landscape(plain, cache), data, plain.estimator.maps_.n_neighbors_, cache_dir=cache
-    ).ravel()
+    land = cached_dataset_landscape(system, data, plain.horizon, plain.grid, cache_dir=cache)
+    k = plain.estimator.maps_.n_neighbors_
+    ratio = grid_coverage_ratio(land, data, k, cache_dir=cache).ravel()
     outside = ratio > 1
     assert 0.01 < np.mean(~outside) < 0.5
     assert plain(grid)[outside].max() > 10 * upright
     assert capped(grid)[outside].max() <= upright
     np.testing.assert_allclose(capped(grid)[~outside], plain(grid)[~outside], rtol=1e-12)
     assert capped.trust == "cap" and "trust='cap'" in repr(capped)
-
-
-def _landscape(reward, cache):
-    from rl.landscape_cache import cached_dataset_landscape
-
-    return cached_dataset_landscape(
-        reward.system, load_builtin("pendulum-rest"), reward.horizon, reward.grid, cache_dir=cache
-    )
 
 
 @pytest.mark.parametrize(
