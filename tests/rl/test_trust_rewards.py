@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from lyapest import record
 from lyapest.datasets import load_builtin
 from lyapest.estimator import ModelEstimator
 from lyapest.spectrum import suple
@@ -96,3 +97,20 @@ def test_trust_in_a_train_config():
         TrainConfig(system="pendulum", reward="suple", trust="cap")
     with pytest.raises(ValueError, match="trust='x' must be one of"):
         TrainConfig(system="pendulum", reward="suple", source="dataset", trust="x")
+
+
+def test_online_refit_applies_the_trust_option():
+    system = tasks.get("pendulum").make_system()
+    starts = np.random.default_rng(0).uniform(-0.05, 0.05, size=(5, 2))
+    data = record(system, starts, 200, action_scale=1.25, seed=0)
+    plain = OnlineLandscapeReward(system, grid=21, horizon_seconds=1.0)
+    capped = OnlineLandscapeReward(system, grid=21, horizon_seconds=1.0, trust="cap")
+    for reward in (plain, capped):
+        reward.refit(data)
+    axes = capped.current.interpolator.axes
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
+    # Unchanged: the covered states, and outside them those below the covered maximum.
+    unchanged = capped.current(grid) == plain.current(grid)
+    top = plain.current(grid)[unchanged].max()
+    assert capped.current.trust == "cap" and "trust='cap'" in repr(capped)
+    assert capped(grid).max() <= top + 1e-12 < plain(grid).max()
