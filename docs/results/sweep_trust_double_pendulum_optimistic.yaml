@@ -12,7 +12,7 @@
 # pendulum from rest, on which no scripted reference solves the task.
 # 6 runs of 300k steps: the 3 dataset runs about 6.5 CPU-minutes each after
 # their 31^4 landscape (41 CPU-minutes once, cached; the coverage ratios of its
-# grid a few seconds more), the 3 online runs about an hour each.
+# grid about 70 s more, once, measured), the 3 online runs about an hour each.
 results_dir: docs/results/runs/double_pendulum
 systems: [double_pendulum]
 rewards: [suple-dataset, suple-online]
