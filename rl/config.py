@@ -180,7 +180,7 @@ class TrainConfig:
         if self.trust != "none" and self.source not in ("dataset", "online"):
             raise ValueError(
                 f"trust={self.trust!r} applies only to source='dataset' or 'online', "
-                f"not to {self.label!r}; leave it out"
+                f"not to source={self.source!r}; leave it out"
             )
         for name in _INT_FIELDS:
             low = 0 if name in ("seed", "learning_starts") else 1
