@@ -48,6 +48,9 @@ __all__ = [
     "grid_states",
     "reference_state",
     "default_horizon",
+    "data_reference_state",
+    "data_ranges",
+    "data_grid",
 ]
 
 #: Points per coordinate when a spec does not say (the paper's 41⁴ grid).
@@ -98,18 +101,118 @@ def default_horizon(system: System | str) -> int:
     return seconds_to_steps(seconds, system.dt)
 
 
-def _default_range(system: System, index: int, base_state: np.ndarray) -> tuple[float, float]:
+def _default_range(
+    system: System, index: int, base_state: np.ndarray, ranges: Mapping | None = None
+) -> tuple[float, float]:
     period = system.periods[index]
     if period is not None:
         return base_state[index] - 0.5 * period, base_state[index] + 0.5 * period
     name = system.state_names[index]
     try:
-        return system.facts.ranges[name]
+        return {**dict(ranges or {}), **system.facts.ranges}[name]
     except KeyError:
         raise ValueError(
             f"no default range for coordinate {name!r} of system {system.name!r}: "
             f"give it in the grid spec, e.g. '{name}=-1:1:{DEFAULT_POINTS}'"
         ) from None
+
+
+def data_reference_state(system: System | str, states) -> np.ndarray:
+    """A landscape's base state for data: the system's own, else the data's middle.
+
+    A system that names an :attr:`~lyapest.systems.System.upright` or a
+    :attr:`~lyapest.systems.System.typical_state` keeps it; otherwise (a
+    user's system with default facts) the base state is the per-coordinate
+    median of the recorded states, with the circular mean for periodic
+    coordinates, so that the planes pass through the data instead of through
+    an arbitrary zero.
+
+    Parameters
+    ----------
+    system : System or str
+    states : array_like of shape (N, n)
+        Recorded states.
+
+    Returns
+    -------
+    ndarray of shape (n,)
+    """
+    system = _as_system(system)
+    if system.upright is not None or system.typical_state is not None:
+        return system.reference_state
+    states = np.asarray(states, dtype=float)
+    base = np.median(states, axis=0)
+    for i, period in enumerate(system.periods):
+        if period is not None:
+            phase = 2 * np.pi * states[:, i] / period
+            base[i] = period * np.arctan2(np.sin(phase).mean(), np.cos(phase).mean()) / (2 * np.pi)
+    return base
+
+
+def data_ranges(system: System | str, states) -> dict[str, tuple[float, float]]:
+    """The recorded extent ``(min, max)`` of every coordinate the system has no range for.
+
+    Periodic coordinates and those in ``facts.ranges`` are left out (they have
+    defaults); pass the result as ``ranges=`` to :func:`parse_grid` or
+    :func:`resolve_grid` so that a grid covers the data of a system with
+    default facts.
+
+    Parameters
+    ----------
+    system : System or str
+    states : array_like of shape (N, n)
+        Recorded states.
+
+    Returns
+    -------
+    dict of str to (float, float)
+
+    Raises
+    ------
+    ValueError
+        If such a coordinate takes a single value in the data.
+    """
+    system = _as_system(system)
+    states = np.asarray(states, dtype=float)
+    out = {}
+    for i, name in enumerate(system.state_names):
+        if system.periods[i] is not None or name in system.facts.ranges:
+            continue
+        lo, hi = float(states[:, i].min()), float(states[:, i].max())
+        if not lo < hi:
+            raise ValueError(
+                f"coordinate {name!r} of {system.name} takes the single value {lo:g} in the "
+                "data, so it spans no range; give its range in the grid spec or in the "
+                "system's facts.ranges"
+            )
+        out[name] = (lo, hi)
+    return out
+
+
+def data_grid(
+    system: System | str, states, points: int = DEFAULT_POINTS, *, base_state=None
+) -> dict[str, np.ndarray]:
+    """Axes for every coordinate: the system's default ranges, else the data's extent.
+
+    ``resolve_grid(points, system, ranges=data_ranges(system, states))``: for a
+    system with complete facts, ``parse_grid(points, system)``.
+
+    Parameters
+    ----------
+    system : System or str
+    states : array_like of shape (N, n)
+        Recorded states.
+    points : int, default=41
+        Points per axis.
+    base_state : array_like of shape (n,), optional
+        Default :func:`reference_state`.
+
+    Returns
+    -------
+    dict of str to ndarray
+    """
+    ranges = data_ranges(system, states)
+    return resolve_grid(int(points), system, base_state=base_state, ranges=ranges)
 
 
 # -- grid specs ----------------------------------------------------------------
@@ -163,7 +266,9 @@ def _parse_count(text: str, item: str) -> int:
     return count
 
 
-def parse_grid(spec: str | int, system: System | str, *, base_state=None) -> dict[str, np.ndarray]:
+def parse_grid(
+    spec: str | int, system: System | str, *, base_state=None, ranges: Mapping | None = None
+) -> dict[str, np.ndarray]:
     """Read a grid spec into one axis per state coordinate.
 
     Parameters
@@ -176,6 +281,9 @@ def parse_grid(spec: str | int, system: System | str, *, base_state=None) -> dic
     base_state : array_like of shape (n,), optional
         Centre of the default range of periodic coordinates; default
         :func:`reference_state`.
+    ranges : mapping of str to (float, float), optional
+        Default ranges of coordinates the system's facts give none for, e.g.
+        the data's extent (:func:`data_ranges`).
 
     Returns
     -------
@@ -242,12 +350,14 @@ def parse_grid(spec: str | int, system: System | str, *, base_state=None) -> dic
     for i, name in enumerate(names):
         lo, hi, count = given.get(name, (None, None, None))
         if lo is None:
-            lo, hi = _default_range(system, i, base)
+            lo, hi = _default_range(system, i, base, ranges)
         axes[name] = np.linspace(lo, hi, count or default_count)
     return axes
 
 
-def resolve_grid(grid, system: System | str, *, base_state=None) -> dict[str, np.ndarray]:
+def resolve_grid(
+    grid, system: System | str, *, base_state=None, ranges: Mapping | None = None
+) -> dict[str, np.ndarray]:
     """Turn any accepted grid description into ``{name: axis}`` for every coordinate.
 
     Parameters
@@ -258,6 +368,8 @@ def resolve_grid(grid, system: System | str, *, base_state=None) -> dict[str, np
         from a mapping get their default range and :data:`DEFAULT_POINTS`.
     system : System or str
     base_state : array_like of shape (n,), optional
+    ranges : mapping of str to (float, float), optional
+        As for :func:`parse_grid`.
 
     Returns
     -------
@@ -265,7 +377,7 @@ def resolve_grid(grid, system: System | str, *, base_state=None) -> dict[str, np
     """
     system = _as_system(system)
     if not isinstance(grid, Mapping):
-        return parse_grid(grid, system, base_state=base_state)
+        return parse_grid(grid, system, base_state=base_state, ranges=ranges)
     unknown = set(grid) - set(system.state_names)
     if unknown:
         raise ValueError(
@@ -277,7 +389,7 @@ def resolve_grid(grid, system: System | str, *, base_state=None) -> dict[str, np
     for i, name in enumerate(system.state_names):
         value = grid.get(name)
         if value is None:
-            axes[name] = np.linspace(*_default_range(system, i, base), DEFAULT_POINTS)
+            axes[name] = np.linspace(*_default_range(system, i, base, ranges), DEFAULT_POINTS)
             continue
         if isinstance(value, tuple) and len(value) == 3:
             value = np.linspace(float(value[0]), float(value[1]), int(value[2]))
@@ -330,20 +442,23 @@ def resolve_vary(system: System, vary) -> tuple[int, ...]:
     return tuple(dims)
 
 
-def resolve_at(system: System, at) -> np.ndarray:
+def resolve_at(system: System, at, default=None) -> np.ndarray:
     """The base state of a landscape, shape (n,): the coordinates held fixed.
 
     Parameters
     ----------
     system : System
     at : array_like of shape (n,) or mapping of str to float, optional
-        ``None``: :func:`reference_state`; a mapping changes only the
-        coordinates it names.
+        ``None``: ``default``; a mapping changes only the coordinates it names
+        in ``default``.
+    default : array_like of shape (n,), optional
+        Default :func:`reference_state` (:func:`data_reference_state` for data).
     """
+    default = reference_state(system) if default is None else np.array(default, dtype=float)
     if at is None:
-        return reference_state(system)
+        return default
     if isinstance(at, Mapping):
-        state = reference_state(system)
+        state = default
         for name, value in at.items():
             if name not in system.state_names:
                 raise ValueError(

@@ -14,7 +14,7 @@ import numpy as np
 
 from lyapest.compare.comparison import Comparison
 from lyapest.plotting.reports import FIGURES as _FIGURES
-from lyapest.plotting.reports import render_figures
+from lyapest.plotting.reports import render_figures, span
 
 __all__ = ["render_markdown", "render_html", "write_report"]
 
@@ -42,7 +42,7 @@ def _state(names: Sequence[str], state) -> str:
     return "(" + ", ".join(f"{n}={v:.3g}" for n, v in zip(names, state, strict=True)) + ")"
 
 
-def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
+def _explain(metrics: dict, target: dict, names: Sequence[str], system, unit: str) -> str | None:
     """Why a target was missed, in numbers from the metrics; None when it was met."""
     if target["passed"] is not False:
         return None
@@ -60,7 +60,7 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
         rel = metrics["reliability"]
         return (
             f"Missed by {_g(target['threshold'] - target['value'], 3)}: the SuPLE median "
-            f"absolute error is {_g(cov['median_ae'])} nat/s but the mean {_g(cov['mae'])}: a "
+            f"absolute error is {_g(cov['median_ae'])} {unit} but the mean {_g(cov['mae'])}: a "
             f"few states with large errors; {_g(100 * rel['unreliable_fraction_held_out'], 3)}% "
             f"of the held-out states are flagged unreliable (mean error there "
             f"{_g(rel['suple_mae_unreliable'])} against {_g(rel['suple_mae_reliable'])} "
@@ -81,7 +81,7 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
             if flat
             else f"the model's SuPLE there is {_g(100 * c['model_shortfall'], 2)}% below its "
             f"maximum, so the data overestimate it there (sample {_g(c['sample_max'])} against "
-            f"model {_g(c['model_at_sample_argmax'])} nat/s; coverage ratio along the horizon "
+            f"model {_g(c['model_at_sample_argmax'])} {unit}; coverage ratio along the horizon "
             f"{_g(c['sample_argmax_coverage_ratio'], 3)}"
             + (", flagged unreliable)" if c["sample_argmax_unreliable"] else ")")
         )
@@ -90,10 +90,10 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
         if sep.get("seconds_to_threshold") is not None:
             drift = (
                 f" From the model's maximum the data's predicted path leaves the model's "
-                f"after {_g(sep['seconds_to_threshold'], 2)} s (angle difference over "
+                f"after {span(sep['seconds_to_threshold'], system, 2)} (angle difference over "
                 f"{sep['threshold']} rad, {_g(sep['final_angle_difference'], 2)} rad at the "
                 f"end of the horizon): there the sample SuPLE is {_g(c['sample_at_model_argmax'])}"
-                f" against the model's {_g(c['model_max'])} nat/s."
+                f" against the model's {_g(c['model_max'])} {unit}."
             )
         nearest = (
             f" (the nearest of its {c['model_argmax_ties']} tied maxima)"
@@ -119,8 +119,8 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
         if dm is not None and dm <= target["threshold"] and sep.get("seconds_to_threshold"):
             drift = (
                 f" At the model's maximum the data's predicted path leaves the model's after "
-                f"{_g(sep['seconds_to_threshold'], 2)} s, so the sample SuPLE there "
-                f"({_g(region['sample_at_model_argmax'])} nat/s) falls below the model's "
+                f"{span(sep['seconds_to_threshold'], system, 2)}, so the sample SuPLE there "
+                f"({_g(region['sample_at_model_argmax'])} {unit}) falls below the model's "
                 f"({_g(region['model_max'])}) and a point farther out wins."
             )
         return (
@@ -129,6 +129,27 @@ def _explain(metrics: dict, target: dict, names: Sequence[str]) -> str | None:
             f"{own}.{drift}"
         )
     return None
+
+
+def _robot_rows(c: dict) -> list[list[str]]:
+    """The coverage table's physical rows (energy, distance to upright); none for a non-robot."""
+    if c["energy_ratio"] is None:
+        return []
+    return [
+        [
+            "E / E(upright): median, 90%, 99%, max",
+            ", ".join(_g(c["energy_ratio"][k], 3) for k in ("p50", "p90", "p99", "max")),
+        ],
+        ["fraction with E ≥ 0.9 E(upright)", _g(c["fraction_above_upright_energy"], 3)],
+        [
+            "distance to upright (rad): min, 1%, median",
+            ", ".join(_g(c["distance_to_upright"][k], 3) for k in ("min", "p1", "p50")),
+        ],
+        [
+            f"fraction within {c['upright_tolerance']} rad of upright",
+            _g(c["fraction_near_upright"], 3),
+        ],
+    ]
 
 
 def _blocks(result: Comparison, command: str | None) -> list[tuple]:
@@ -142,14 +163,21 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
     if command:
         b.append(("p", "Regenerate this report with:"))
         b.append(("pre", command))
+    par = m["parameters"]
+    how = [type(result.estimator).__name__ if result.estimator is not None else "SampleLyapunov"]
+    if par["n_neighbors"] is not None:
+        how.append(f"{par['n_neighbors']} neighbours")
+    if par["order"] is not None:
+        how.append(f"order {par['order']}")
+    unit = result.planes[0].model.unit
+    held_span = span(m["held_out"]["horizon_seconds"], system)
     b.append(
         (
             "p",
             f"Truncated Lyapunov spectra estimated from recorded data only "
-            f"(`SampleLyapunov`, {m['parameters']['n_neighbors']} neighbours, order "
-            f"{m['parameters']['order']}) against the exact ones from the model, at "
-            f"held-out states (horizon {m['held_out']['horizon_seconds']:g} s) and over "
-            f"landscape grids (horizon {m['parameters']['landscape_horizon_seconds']:g} s).",
+            f"(`{how[0]}`{''.join(', ' + h for h in how[1:])}) against the exact ones from the "
+            f"model, at held-out states (horizon {held_span}) and over landscape grids "
+            f"(horizon {span(par['landscape_horizon_seconds'], system)}).",
         )
     )
 
@@ -159,7 +187,7 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
     for t in m["targets"]:
         met = "n/a" if t["passed"] is None else ("met" if t["passed"] else "**missed**")
         rows.append([t["description"], _g(t["value"]), met])
-        why = _explain(m, t, names)
+        why = _explain(m, t, names, system, unit)
         if why:
             notes.append(f"{t['id']}: {why}")
         elif t.get("note"):
@@ -187,19 +215,7 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
                     f"{ds['n_train_episodes']:,} ({ds['n_train_transitions']:,} transitions) / "
                     f"{ds['n_test_episodes']:,}",
                 ],
-                [
-                    "E / E(upright): median, 90%, 99%, max",
-                    ", ".join(_g(c["energy_ratio"][k], 3) for k in ("p50", "p90", "p99", "max")),
-                ],
-                ["fraction with E ≥ 0.9 E(upright)", _g(c["fraction_above_upright_energy"], 3)],
-                [
-                    "distance to upright (rad): min, 1%, median",
-                    ", ".join(_g(c["distance_to_upright"][k], 3) for k in ("min", "p1", "p50")),
-                ],
-                [
-                    f"fraction within {c['upright_tolerance']} rad of upright",
-                    _g(c["fraction_near_upright"], 3),
-                ],
+                *_robot_rows(c),
                 ["held-out states covered", _g(c["held_out_covered_fraction"], 3)],
                 [
                     "landscape cells covered",
@@ -211,7 +227,15 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
         )
     )
     b.append(("p", f"Coverage: {c['definition']}; that distance is {_g(c['radius_scaled'], 3)}."))
-    b.append(("img", _FIGURES["coverage"], "energy, distance to upright and recorded states"))
+    b.append(
+        (
+            "img",
+            _FIGURES["coverage"],
+            "energy, distance to upright and recorded states"
+            if c["energy_ratio"] is not None
+            else "recorded states",
+        )
+    )
 
     h = m["held_out"]
     b.append(("h2", "Held-out states"))
@@ -219,7 +243,9 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
         (
             "p",
             f"{h['n_states']:,} states from the held-out episodes, {h['n_covered']:,} of them "
-            f"covered; spectra over {h['horizon_steps']} steps ({h['horizon_seconds']:g} s) at "
+            f"covered; spectra over {h['horizon_steps']} steps"
+            + (f" ({h['horizon_seconds']:g} s)" if system.is_flow else "")
+            + " at "
             f"zero action. SuPLE Spearman {_g(h['covered']['suple_spearman'])} on the covered "
             f"states ({_g(h['all']['suple_spearman'])} on all), MaxLE Spearman "
             f"{_g(h['covered']['maxle_spearman'])}.",
@@ -244,17 +270,23 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
     b.append(
         (
             "table",
-            ["(covered, nat/s)", "model mean", "MAE", "median AE", "bias", "relative error"],
+            [f"(covered, {unit})", "model mean", "MAE", "median AE", "bias", "relative error"],
             rows,
         )
     )
     b.append(("img", _FIGURES["scatter"], "sample against model SuPLE at held-out states"))
 
     b.append(("h2", "Landscapes"))
+    through = (
+        "upright (the other coordinates at upright)"
+        if system.upright is not None
+        else f"the base state {_state(names, result.planes[0].model.base_state)} (the other "
+        "coordinates held there)"
+    )
     b.append(
         (
             "p",
-            "SuPLE over grids through upright (the other coordinates at upright); the "
+            f"SuPLE over grids through {through}; the "
             "maxima are compared over the covered cells (the region where both can be "
             "trusted to describe the same thing) and over the whole grid.",
         )
@@ -331,7 +363,7 @@ def _blocks(result: Comparison, command: str | None) -> list[tuple]:
             f"{_g(r['spearman_error_vs_coverage_ratio'], 3)} "
             "between |SuPLE error| and the coverage ratio, "
             f"{_g(r['spearman_error_vs_relative_residual'], 3)} with the relative fit residual; "
-            f"mean |SuPLE error| {_g(r['suple_mae_reliable'])} nat/s where reliable, "
+            f"mean |SuPLE error| {_g(r['suple_mae_reliable'])} {unit} where reliable, "
             f"{_g(r['suple_mae_unreliable'])} where flagged.",
         )
     )

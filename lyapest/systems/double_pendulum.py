@@ -14,8 +14,10 @@ import numpy as np
 
 from lyapest.systems._mechanics import kinetic_energy, second_order_field
 from lyapest.systems.base import FlowSystem, SystemFacts
+from lyapest.systems.registry import register
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class DoublePendulum(FlowSystem):
     r"""Acrobot: two rigid links, torque at the elbow only.
@@ -157,6 +159,7 @@ class DoublePendulum(FlowSystem):
         return np.array([np.pi, 0.0, 0.0, 0.0])
 
 
+@register
 @dataclass(frozen=True, eq=False)
 class FullyActuatedDoublePendulum(DoublePendulum):
     """The same double pendulum with a torque at the shoulder and one at the elbow.
