@@ -206,6 +206,9 @@ class LandscapeReward(Reward):
         trust : {"none", "cap", "shrink", "zero_outside", "optimistic"}, default="none"
             What the reward pays outside the data's coverage
             (:mod:`rl.trust_rewards`); inside, every option pays the landscape.
+            Applied at the grid nodes: linear interpolation between them keeps
+            every bound. :meth:`direct` and :meth:`check_interpolation` still
+            read the untransformed estimator.
 
         Returns
         -------
