@@ -156,7 +156,8 @@ API_ROWS = {
     ),
     "unknown parameter": (
         lambda: systems.get("pendulum", l=1.0),
-        "no parameter 'l'; its parameters are dt, substeps, integrator, mass, length, gravity, damping",
+        "no parameter 'l'; its parameters are dt, substeps, integrator, mass, length, "
+        "gravity, damping",
     ),
     "global_spectrum escaping orbit": (
         lambda: global_spectrum(systems.get("henon"), x0=[10, 10], n_steps=2000),
