@@ -34,6 +34,17 @@ from lyapest.dataset import TrajectoryDataset
 from lyapest.estimator import SpectrumDiagnostics
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients
+from lyapest.reliability import (
+    GLOBAL_LIMITS,
+    UNRELIABLE,
+    ZERO_FRACTION,
+    Verdict,
+    exact_repeat_fraction,
+    halves_disagreement,
+    judge,
+    looks_like_flow,
+    relative_change,
+)
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import (
     as_actions,
@@ -77,6 +88,7 @@ PARAM_CHECKS = {
     "transient": partial(check_int, low=0),
     "base": partial(check_real, low=1.0, low_inclusive=False, allow_none=True),
     "order": partial(check_option, options=(None, 1, 2, 3)),
+    "checks": partial(check_option, options=("full", "fast")),
 }
 
 #: ``order=None`` picks the highest order up to 3 with at most this many coefficients.
@@ -164,6 +176,12 @@ class SampleGlobalSpectrum:
         Fraction of the local fits along the data flagged degenerate.
     dt : float
     base : float or None
+    verdict : Verdict
+        How far the estimate can be trusted, from the estimator's consistency
+        checks (:mod:`lyapest.reliability`): ``"reliable"``, ``"unreliable"``
+        with the reasons, or ``"no chaos detected"``. Exponents the data cannot
+        determine (singular local maps, e.g. on a recording that repeats
+        itself exactly) are NaN, never ``-inf``.
     """
 
     exponents: np.ndarray
@@ -178,6 +196,7 @@ class SampleGlobalSpectrum:
     degenerate_fraction: float
     dt: float
     base: float | None
+    verdict: Verdict | None = None
 
 
 def predictor_spectra(
@@ -307,6 +326,11 @@ class SampleLyapunov(BaseEstimator):
         propagates but does not count (frame alignment).
     random_state : int or numpy.random.Generator, optional
         Seed of the bootstrap.
+    checks : {"full", "fast"}, default="full"
+        Consistency checks behind :attr:`SampleGlobalSpectrum.verdict`:
+        ``"full"`` refits with twice the neighbours and with maps over twice the
+        steps (about three times the cost of a fit), ``"fast"`` uses only this
+        fit (halves of the data, the flow's zero exponent, degenerate fits).
 
     Attributes
     ----------
@@ -355,6 +379,7 @@ class SampleLyapunov(BaseEstimator):
         block_length: int | None = None,
         transient: int = 0,
         random_state=None,
+        checks: str = "full",
     ) -> None:
         self.n_neighbors = n_neighbors
         self.horizon = horizon
@@ -373,6 +398,7 @@ class SampleLyapunov(BaseEstimator):
         self.block_length = block_length
         self.transient = transient
         self.random_state = random_state
+        self.checks = checks
 
     # -- fitting ----------------------------------------------------------------
     def _validate(self) -> None:
@@ -599,6 +625,9 @@ class SampleLyapunov(BaseEstimator):
             sums = np.where(np.isfinite(sums), sums, -np.inf)
 
         exponents = to_rate(sums.sum(0), counts.sum(), ds.dt, self.base)
+        # A direction the local maps annihilate (singular fits) has no rate the
+        # data determine: NaN, sorted last, rather than a plausible-looking -inf.
+        exponents = np.where(np.isfinite(exponents), exponents, np.nan)
         rng = np.random.default_rng(self.random_state)
         draws = rng.integers(0, sums.shape[0], size=(self.n_bootstrap, sums.shape[0]))
         boot = to_rate(
@@ -614,20 +643,86 @@ class SampleLyapunov(BaseEstimator):
         else:
             low = high = exponents
             stderr = np.zeros(exponents.shape)
+        per_block = sums / (counts[:, None] * ds.dt)
         return SampleGlobalSpectrum(
             exponents=exponents,
             ci_low=low,
             ci_high=high,
             stderr=stderr,
             confidence=self.confidence,
-            per_block=sums / (counts[:, None] * ds.dt),
+            per_block=per_block,
             block_steps=counts,
             n_steps=int(counts.sum()),
             n_bootstrap=self.n_bootstrap,
             degenerate_fraction=float(fit.degenerate.mean()),
             dt=ds.dt,
             base=self.base,
+            verdict=self._verdict(exponents, per_block, counts, fit),
         )
+
+    def _verdict(self, exponents, per_block, counts, fit) -> Verdict:
+        """The global spectrum's verdict from this fit's (and optional refits') checks."""
+        ds = self._dataset
+        repeats = exact_repeat_fraction(ds.states)
+        lam1 = exponents[0]
+        finite = exponents[np.isfinite(exponents)]
+        scale = float(np.max(np.abs(finite))) if finite.size else 0.0
+        checks = {
+            "repeats": repeats,
+            "degenerate": float(fit.degenerate.mean()),
+            "residual": float(np.median(fit.relative_residual)),
+        }
+        if repeats > 0.5:
+            return judge(
+                checks,
+                GLOBAL_LIMITS,
+                no_chaos=f"{repeats:.0%} of the states repeat an earlier one exactly: the "
+                "recording is periodic (or stuck), with no neighbourhoods to separate",
+            )
+        if not np.isfinite(lam1):
+            checks["undetermined"] = float(np.isnan(exponents).sum())
+            return Verdict(
+                UNRELIABLE,
+                (
+                    "lambda_1 is undetermined: the local maps are singular (the data do not "
+                    "span the state space)",
+                ),
+                checks,
+            )
+        if lam1 <= ZERO_FRACTION * scale:
+            return judge(
+                checks,
+                GLOBAL_LIMITS,
+                no_chaos=f"the largest exponent {lam1:.3g} is not positive (below "
+                f"{ZERO_FRACTION:.0%} of the largest |lambda_i|, {scale:.3g})",
+            )
+        checks["halves"] = halves_disagreement(per_block, counts)
+        if looks_like_flow(ds.states) and exponents.size > 1:
+            checks["zero_exponent"] = float(np.min(np.abs(finite)) / lam1)
+        if self.checks == "full":
+            fast = {"checks": "fast", "n_bootstrap": 1}
+            k = min(2 * self.maps_.n_neighbors_, ds.n_samples - 1)
+            checks["neighbours"] = relative_change(
+                lam1, self._refit_lambda1(n_neighbors=k, **fast)
+            )
+            tau = 2 * self.evolution_steps
+            checks["evolution"] = relative_change(
+                lam1,
+                self._refit_lambda1(
+                    evolution_steps=tau, horizon=tau * -(-self.horizon // tau), **fast
+                ),
+            )
+        return judge(checks, GLOBAL_LIMITS)
+
+    def _refit_lambda1(self, **changes) -> float:
+        """``lambda_1`` of a copy of this estimator with ``changes``, on the same data."""
+        from sklearn.base import clone
+
+        est = clone(self).set_params(on_degenerate="ignore", **changes)
+        try:
+            return float(est.fit(self._dataset).global_spectrum().exponents[0])
+        except ValueError:  # the variant does not fit these data (too few samples)
+            return np.nan
 
     def _block_maps(self, total_steps: int, tau: int) -> int:
         if self.block_length is not None:

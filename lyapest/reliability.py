@@ -1,0 +1,219 @@
+"""The verdict that comes with every estimate: reliable, unreliable (why), or no chaos.
+
+A Lyapunov exponent from data is only worth its consistency checks: a wrong
+number that looks right is the worst output an estimator can give. Every
+estimator of lyapest runs checks it can afford on its own data and condenses
+them into a :class:`Verdict`:
+
+* ``"no chaos detected"``: the largest exponent is not positive (periodic or
+  quasi-periodic motion, a fixed point, a recording that repeats itself), or
+  the estimator found no exponential divergence; the exponent then means
+  "no positive exponent found", not a measured value;
+* ``"unreliable"``: at least one check failed; :attr:`Verdict.reasons` says
+  which and by how much;
+* ``"reliable"``: every check passed.
+
+The checks (:attr:`Verdict.checks`, all dimensionless) compare the estimate
+with itself under changes that should not move it:
+
+==================  =================================================================
+``neighbours``      relative change of ``lambda_1`` with twice the neighbours per fit
+``evolution``       relative change of ``lambda_1`` with maps over twice the steps
+``halves``          relative difference of ``lambda_1`` on the two halves of the data
+``zero_exponent``   flows: smallest ``|lambda_i|`` over ``lambda_1`` (a flow has one 0)
+``residual``        median relative residual of the local fits (0 good, 1 nothing explained)
+``degenerate``      fraction of degenerate local fits
+``dimension``       scalar series: relative change of ``lambda_1`` with one more delay
+``rise``            scalar series: e-folds the neighbour distances grow in all
+``reversal``        embedded series: exponents that fail the time-reversal test
+==================  =================================================================
+
+The limits (:data:`GLOBAL_LIMITS`, :data:`SCALAR_LIMITS`) were chosen on the
+benchmark zoo (``benchmarks/bench_verdict.py``, 27 flows and 16 maps at 100
+points per mean period and ``N = 2·10^4``; the confusion they give is in
+``docs/validation.md``), not on one system.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = [
+    "RELIABLE",
+    "UNRELIABLE",
+    "NO_CHAOS",
+    "Verdict",
+    "GLOBAL_LIMITS",
+    "SCALAR_LIMITS",
+    "judge",
+    "relative_change",
+    "looks_like_flow",
+    "exact_repeat_fraction",
+    "halves_disagreement",
+]
+
+RELIABLE, UNRELIABLE, NO_CHAOS = "reliable", "unreliable", "no chaos detected"
+
+#: Largest exponent below this fraction of the largest ``|lambda_i|`` counts as zero.
+ZERO_FRACTION = 0.01
+
+#: Check limits of the full-state global spectrum (SampleLyapunov): a check
+#: fails above its limit. Chosen on the zoo (see the module docstring).
+GLOBAL_LIMITS = {
+    "neighbours": (0.05, "lambda_1 moves by {value:.0%} with twice the neighbours per fit"),
+    "evolution": (0.05, "lambda_1 moves by {value:.0%} with maps over twice the steps"),
+    "halves": (0.15, "lambda_1 differs by {value:.0%} between the two halves of the data"),
+    "zero_exponent": (
+        0.15,
+        "no exponent near 0 although the data look like a flow (smallest |lambda_i| is "
+        "{value:.0%} of lambda_1)",
+    ),
+    "degenerate": (0.05, "{value:.0%} of the local fits are degenerate"),
+}
+
+#: Check limits of the scalar maximum exponent (:func:`lyapest.max_lyapunov`).
+SCALAR_LIMITS = {
+    "dimension": (0.10, "lambda_1 moves by {value:.0%} with one more delay coordinate"),
+    "halves": (0.15, "lambda_1 differs by {value:.0%} between the two halves of the series"),
+}
+
+#: Neighbour distances of a chaotic series grow by more than this many e-folds
+#: before they saturate; a periodic one's barely grow (they separate along the
+#: orbit only). Above it, "no exponential stretch found" is not "no chaos".
+MIN_RISE_OF_CHAOS = 2.0
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """How far an estimate can be trusted, from the estimator's own checks.
+
+    Attributes
+    ----------
+    status : {"reliable", "unreliable", "no chaos detected"}
+    reasons : tuple of str
+        Why the status is not ``"reliable"`` (empty when it is).
+    checks : dict of str to float
+        The value of every check that was run (dimensionless, see
+        :mod:`lyapest.reliability`); NaN where a check could not be computed.
+    """
+
+    status: str
+    reasons: tuple[str, ...] = ()
+    checks: dict = field(default_factory=dict)
+
+    @property
+    def reliable(self) -> bool:
+        """Whether every check passed (and there is chaos to measure)."""
+        return self.status == RELIABLE
+
+    def __str__(self) -> str:
+        return self.status + (": " + "; ".join(self.reasons) if self.reasons else "")
+
+
+def judge(checks: dict, limits: dict, *, no_chaos: str | None = None) -> Verdict:
+    """Condense check values into a verdict.
+
+    Parameters
+    ----------
+    checks : dict of str to float
+        Check values; those without a limit are recorded but not judged, NaN
+        values are not judged.
+    limits : dict of str to (float, str)
+        Per check the largest passing value and the message (a format string
+        with ``{value}``) given when it fails.
+    no_chaos : str, optional
+        When given, the status is ``"no chaos detected"`` with this reason,
+        whatever the checks.
+
+    Returns
+    -------
+    Verdict
+
+    Examples
+    --------
+    >>> judge({"halves": 0.3}, {"halves": (0.15, "halves differ by {value:.0%}")})
+    Verdict(status='unreliable', reasons=('halves differ by 30%',), checks={'halves': 0.3})
+    """
+    checks = {k: float(v) for k, v in checks.items()}
+    if no_chaos is not None:
+        return Verdict(NO_CHAOS, (no_chaos,), checks)
+    reasons = tuple(
+        message.format(value=checks[name])
+        for name, (limit, message) in limits.items()
+        if name in checks and np.isfinite(checks[name]) and checks[name] > limit
+    )
+    return Verdict(UNRELIABLE if reasons else RELIABLE, reasons, checks)
+
+
+def relative_change(value: float, other: float) -> float:
+    """``|other - value| / |value|`` (inf when ``value`` is 0 and ``other`` is not)."""
+    value, other = float(value), float(other)
+    if not (np.isfinite(value) and np.isfinite(other)):
+        return np.inf
+    diff = abs(other - value)
+    return diff / abs(value) if value else (0.0 if diff == 0 else np.inf)
+
+
+def looks_like_flow(states: np.ndarray) -> bool:
+    """Whether consecutive states lie close together along the orbit (a sampled flow).
+
+    True when the median step is below a tenth of the RMS radius of the
+    states around their mean; false for a map, whose iterates jump across
+    the attractor.
+
+    Parameters
+    ----------
+    states : ndarray of shape (N, n)
+    """
+    states = np.asarray(states, dtype=float)
+    step = np.median(np.linalg.norm(np.diff(states, axis=0), axis=1))
+    radius = np.sqrt(np.mean(np.sum((states - states.mean(0)) ** 2, axis=1)))
+    return bool(step < 0.1 * radius)
+
+
+def exact_repeat_fraction(states: np.ndarray, bits: int = 30) -> float:
+    """Fraction of the samples that repeat an earlier one (to rounding).
+
+    Near 1 for a periodic orbit sampled at a rational fraction of its
+    period (and for a stuck recording): such data have no neighbourhoods in
+    which separations could grow.
+
+    Parameters
+    ----------
+    states : ndarray of shape (N, n)
+    bits : int, default=30
+        Values equal in their leading ``bits`` mantissa bits (about 9 digits)
+        count as equal: the samples of a periodic signal differ in the last bits.
+    """
+    states = np.asarray(states, dtype=float)
+    mantissa, exponent = np.frexp(states)
+    cells = np.concatenate([np.round(mantissa * 2.0**bits), exponent], axis=1)
+    return 1.0 - np.unique(cells, axis=0).shape[0] / states.shape[0]
+
+
+def halves_disagreement(per_block: np.ndarray, block_steps: np.ndarray) -> float:
+    """Relative difference of ``lambda_1`` between the first and second half of the blocks.
+
+    Parameters
+    ----------
+    per_block : ndarray of shape (n_blocks, n)
+        Exponents of each block alone (frame order), per unit time.
+    block_steps : ndarray of shape (n_blocks,)
+        Steps of each block (the weights).
+
+    Returns
+    -------
+    float
+        NaN with fewer than two blocks.
+    """
+    n_blocks = per_block.shape[0]
+    if n_blocks < 2:
+        return np.nan
+    w = np.asarray(block_steps, dtype=float)[:, None]
+    half = n_blocks // 2
+    first = (per_block[:half] * w[:half]).sum(0) / w[:half].sum()
+    second = (per_block[half:] * w[half:]).sum(0) / w[half:].sum()
+    with np.errstate(invalid="ignore"):
+        return relative_change(np.nanmax(first), np.nanmax(second))
