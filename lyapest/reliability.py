@@ -77,12 +77,18 @@ GLOBAL_LIMITS = {
 SCALAR_LIMITS = {
     "dimension": (0.10, "lambda_1 moves by {value:.0%} with one more delay coordinate"),
     "halves": (0.15, "lambda_1 differs by {value:.0%} between the two halves of the series"),
+    "start": (
+        -1.5,
+        "the nearest neighbours start at exp({value:.1f}) of the attractor's size: too few "
+        "points for this dimension",
+    ),
 }
 
-#: Neighbour distances of a chaotic series grow by more than this many e-folds
-#: before they saturate; a periodic one's barely grow (they separate along the
-#: orbit only). Above it, "no exponential stretch found" is not "no chaos".
-MIN_RISE_OF_CHAOS = 2.0
+#: Pairs of a chaotic series separate until their mean log distance is within
+#: about one e-fold of the attractor's RMS radius; a periodic one's stay close
+#: (van der Pol, a sine: 10 e-folds below). Above this log ratio, "no straight
+#: stretch to fit" is not "no chaos".
+MIN_SEPARATION_OF_CHAOS = -2.0
 
 
 @dataclass(frozen=True)
@@ -119,7 +125,7 @@ def judge(checks: dict, limits: dict, *, no_chaos: str | None = None) -> Verdict
     ----------
     checks : dict of str to float
         Check values; those without a limit are recorded but not judged, NaN
-        values are not judged.
+        values (a check that could not run) are not judged, ``inf`` fails.
     limits : dict of str to (float, str)
         Per check the largest passing value and the message (a format string
         with ``{value}``) given when it fails.
@@ -142,7 +148,7 @@ def judge(checks: dict, limits: dict, *, no_chaos: str | None = None) -> Verdict
     reasons = tuple(
         message.format(value=checks[name])
         for name, (limit, message) in limits.items()
-        if name in checks and np.isfinite(checks[name]) and checks[name] > limit
+        if name in checks and not np.isnan(checks[name]) and checks[name] > limit
     )
     return Verdict(UNRELIABLE if reasons else RELIABLE, reasons, checks)
 

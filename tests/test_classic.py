@@ -127,10 +127,10 @@ def test_deterministic(lorenz_x):
 
 def test_periodic_signal_reports_no_chaos():
     t = np.arange(5000) * 0.05
-    with pytest.warns(RuntimeWarning, match="no stretch of positive slope"):
+    with pytest.warns(RuntimeWarning, match="pairs of nearest neighbours stay close"):
         res = rosenstein(np.sin(t), 0.05)
     assert res.exponent == 0.0
-    assert res.verdict == "no chaos detected"
+    assert res.verdict.status == "no chaos detected"
 
 
 @pytest.mark.parametrize(
@@ -147,13 +147,14 @@ def test_exactly_periodic_data_say_no_chaos_instead_of_crashing(series):
     with pytest.warns(RuntimeWarning, match="no chaos detected"):
         res = max_lyapunov(series)
     assert res.exponent == 0.0
-    assert res.verdict == "no chaos detected"
-    assert res.reason
+    assert res.verdict.status == "no chaos detected"
+    assert res.verdict.reasons
 
 
-def test_chaotic_series_verdict_is_estimated(henon_x):
+def test_chaotic_series_verdict_is_reliable(henon_x):
     res = max_lyapunov(henon_x[0])
-    assert res.verdict == "estimated" and res.reason == ""
+    assert res.verdict.status == "reliable" and res.verdict.reasons == ()
+    assert set(res.verdict.checks) >= {"dimension", "halves", "separation"}
 
 
 def test_explicit_fit_range_and_n_steps(henon_x):
