@@ -27,6 +27,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from lyapest.embedding import as_series, embed_dataset, episode_slices, resolve_embedding
+from lyapest.reliability import (
+    EMBEDDED_LIMITS,
+    NO_CHAOS,
+    UNRELIABLE,
+    Verdict,
+    judge,
+    relative_change,
+)
 from lyapest.validation import positive_float
 
 __all__ = ["EmbeddedSpectrum", "match_reversed", "embedded_spectrum"]
@@ -57,6 +65,14 @@ class EmbeddedSpectrum:
     dt : float
     forward_result, backward_result : SampleGlobalSpectrum
         The two underlying estimates (``backward_result`` in reversed time).
+    verdict : Verdict
+        ``"no chaos detected"`` when the forward estimate finds no positive
+        exponent; ``"unreliable"`` when no exponent passes the time-reversal
+        test, the halves of the data disagree, or ``lambda_1`` disagrees with
+        Rosenstein's estimate of the same series (:func:`lyapest.rosenstein`,
+        the embedding's ``dim`` and ``lag``): the time-reversal test alone
+        passes confidently wrong spectra (a double-scroll flow's x series:
+        ``lambda_1`` 6.0 against 2.0).
     """
 
     exponents: np.ndarray
@@ -70,6 +86,7 @@ class EmbeddedSpectrum:
     dt: float
     forward_result: object
     backward_result: object
+    verdict: Verdict | None = None
 
     @property
     def max_exponent(self) -> float:
@@ -165,9 +182,9 @@ def embedded_spectrum(
         Episode labels (each embedded and reversed on its own).
     estimator : SampleLyapunov, optional
         Unfitted estimator to use (cloned for each direction). Default
-        ``SampleLyapunov(theiler_window=lag, random_state=0)``: samples within
-        one delay share all but one coordinate with the query and only
-        resolve the flow direction.
+        ``SampleLyapunov(theiler_window=lag, random_state=0, checks="fast")``:
+        samples within one delay share all but one coordinate with the query
+        and only resolve the flow direction.
     rtol, atol : float
         Tolerances of the time-reversal test (:func:`match_reversed`).
 
@@ -204,7 +221,7 @@ def embedded_spectrum(
     reversed_ids = None if episode_ids is None else np.asarray(episode_ids)[::-1]
     backward_ds = embed_dataset(arr[::-1], dt, dim=dim, lag=lag, episode_ids=reversed_ids)
     if estimator is None:
-        estimator = SampleLyapunov(theiler_window=lag, random_state=0)
+        estimator = SampleLyapunov(theiler_window=lag, random_state=0, checks="fast")
     fwd = clone(estimator).fit(forward_ds).global_spectrum()
     bwd = clone(estimator).fit(backward_ds).global_spectrum()
     forward = fwd.exponents
@@ -225,8 +242,10 @@ def embedded_spectrum(
             RuntimeWarning,
             stacklevel=2,
         )
+    exponents = exponents[order]
+    verdict = _verdict(arr, dt, slices, dim, lag, exponents, fwd)
     return EmbeddedSpectrum(
-        exponents=exponents[order],
+        exponents=exponents,
         ci_low=ci_low[order],
         ci_high=ci_high[order],
         forward=forward,
@@ -237,4 +256,25 @@ def embedded_spectrum(
         dt=dt,
         forward_result=fwd,
         backward_result=bwd,
+        verdict=verdict,
     )
+
+
+def _verdict(arr, dt, slices, dim, lag, exponents, fwd) -> Verdict:
+    """The embedded spectrum's verdict: the forward fit's checks and a second method."""
+    import warnings
+
+    from lyapest.rosenstein import rosenstein
+
+    forward = fwd.verdict
+    if forward is not None and forward.status == NO_CHAOS:
+        return forward
+    checks = {k: forward.checks[k] for k in ("halves", "degenerate") if k in forward.checks}
+    if not exponents.size:
+        return Verdict(UNRELIABLE, ("no exponent passes the time-reversal test",), checks)
+    if len(slices) == 1 and arr.ndim == 1:  # Rosenstein follows pairs in one scalar series
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            other = rosenstein(arr, dt, dim=dim, lag=lag)
+        checks["methods"] = relative_change(exponents[0], other.exponent)
+    return judge(checks, EMBEDDED_LIMITS)

@@ -25,7 +25,10 @@ with itself under changes that should not move it:
 ``degenerate``      fraction of degenerate local fits
 ``dimension``       scalar series: relative change of ``lambda_1`` with one more delay
 ``rise``            scalar series: e-folds the neighbour distances grow in all
-``reversal``        embedded series: exponents that fail the time-reversal test
+``fit_tolerance``   scalar series: band of local slopes the fit range needed
+``methods``         embedded series: relative difference from Rosenstein's ``lambda_1``
+``separation``      scalar series: log of the pairs' final distance over the attractor's size
+``start``           scalar series: log of the pairs' initial distance over the attractor's size
 ==================  =================================================================
 
 The limits (:data:`GLOBAL_LIMITS`, :data:`SCALAR_LIMITS`) were chosen on the
@@ -47,6 +50,7 @@ __all__ = [
     "Verdict",
     "GLOBAL_LIMITS",
     "SCALAR_LIMITS",
+    "EMBEDDED_LIMITS",
     "judge",
     "relative_change",
     "looks_like_flow",
@@ -81,6 +85,16 @@ SCALAR_LIMITS = {
         -1.5,
         "the nearest neighbours start at exp({value:.1f}) of the attractor's size: too few "
         "points for this dimension",
+    ),
+}
+
+#: Check limits of the spectrum of an embedded series (:func:`lyapest.embedded_spectrum`).
+EMBEDDED_LIMITS = {
+    "halves": GLOBAL_LIMITS["halves"],
+    "degenerate": GLOBAL_LIMITS["degenerate"],
+    "methods": (
+        0.25,
+        "lambda_1 differs by {value:.0%} from Rosenstein's estimate of the same series",
     ),
 }
 

@@ -28,7 +28,9 @@ def test_estimate_prints_interval_covering_literature_and_writes_spectra(
     reference = np.array([0.41922, -1.62319])
     np.testing.assert_allclose(values, reference, rtol=0.02)
     assert np.all((lo <= reference) & (reference <= hi))
+    assert "verdict: reliable" in text
     with np.load(out) as f:
+        assert str(f["verdict"]) == "reliable"
         assert f["spectra"].shape == (5000, 2)
         assert f["valid"].sum() == 5000 - 10
         assert not np.isnan(f["spectra"]).any()

@@ -33,7 +33,9 @@ def _add_estimate(subparsers) -> None:
             "Fit local maps to a recorded dataset (a .npz or .csv file, see "
             "lyapest.TrajectoryDataset.save, or a built-in one), print the global spectrum "
             "with its bootstrap interval and write the truncated spectrum at every recorded "
-            "state."
+            "state. A verdict follows the spectrum: reliable, unreliable (with the "
+            "reasons) or no chaos detected, from the estimator's consistency checks "
+            "(--checks fast skips the two refits)."
         ),
     )
     parser.add_argument(
@@ -56,6 +58,13 @@ def _add_estimate(subparsers) -> None:
     )
     parser.add_argument("--base", type=_log_base, default=None, help="logarithm base (2: bits)")
     parser.add_argument("--seed", type=_nonnegative_int, default=0, help="bootstrap seed (0)")
+    parser.add_argument(
+        "--checks",
+        choices=("full", "fast"),
+        default="full",
+        help="consistency checks behind the verdict: full refits with 2x neighbours and "
+        "2x evolution steps (about 3x the time), fast uses this fit only (full)",
+    )
     parser.add_argument(
         "--out",
         type=Path,
@@ -88,6 +97,7 @@ def _run_estimate(args: argparse.Namespace) -> int:
         order=args.order,
         base=args.base,
         random_state=args.seed,
+        checks=args.checks,
     )
     # Stages, not finer: the fit's chunks are internal to SampleLyapunov.
     stages = tqdm(total=3 if args.out else 2, unit="stage", disable=not _progress(args))
@@ -114,6 +124,8 @@ def _run_estimate(args: argparse.Namespace) -> int:
         zip(result.exponents, result.ci_low, result.ci_high, strict=True)
     ):
         print(f"lambda_{k + 1:<3}{value:12.5f}   [{lo:.5f}, {hi:.5f}]")
+    # The verdict, never a bare number: "no chaos detected" is not lambda_1 = 0.
+    print(f"verdict: {result.verdict}")
     if args.out is not None:
         # Through a file object: given a name, np.savez would append ".npz" to it.
         with atomic_path(args.out) as tmp, open(tmp, "wb") as fh:
@@ -128,6 +140,8 @@ def _run_estimate(args: argparse.Namespace) -> int:
                 global_exponents=result.exponents,
                 ci_low=result.ci_low,
                 ci_high=result.ci_high,
+                verdict=result.verdict.status,
+                verdict_reasons=np.array(result.verdict.reasons, dtype=str),
             )
         print(f"wrote {args.out} ({int(along.valid.sum())} states with a full horizon)")
     return 0
