@@ -60,7 +60,7 @@ def test_estimate_accepts_a_builtin_dataset_name(capsys):
     # (as one warning line on stderr: the CLI's warning format).
     with warnings.catch_warnings():
         warnings.simplefilter("always")  # as outside pytest, where warnings are shown
-        assert main(["estimate", "pendulum-rest", "--horizon", "10"]) == 0
+        assert main(["estimate", "pendulum-rest", "--horizon", "10", "--checks", "fast"]) == 0
     captured = capsys.readouterr()
     assert "lyapest: warning:" in captured.err and "neighbourhoods are degenerate" in captured.err
     text = captured.out
@@ -68,5 +68,6 @@ def test_estimate_accepts_a_builtin_dataset_name(capsys):
     values = [float(line.split()[1]) for line in text.splitlines() if line.startswith("lambda_")]
     # A forced pendulum near rest: area-preserving dynamics, exponents of opposite sign.
     assert len(values) == 2 and abs(sum(values)) < 0.1, values
+    assert "\nverdict: " in text
     assert main(["estimate", "no-such-data"]) == 1
     assert "nor a built-in dataset (pendulum-rest, " in capsys.readouterr().err

@@ -35,7 +35,7 @@ def linear_case():
 def henon_fit():
     henon = systems.get("henon")
     ds = record(henon, henon.typical_state, 4999, transient=1000)
-    return ds, SampleLyapunov(random_state=0).fit(ds)
+    return ds, SampleLyapunov(random_state=0, checks="fast").fit(ds)
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +43,7 @@ def lorenz_fit():
     lorenz = systems.get("lorenz")  # dt = 0.01
     ds = record(lorenz, lorenz.typical_state, 19999, transient=2000)
     assert ds.n_samples == 20000 and ds.dt == 0.01
-    return ds, SampleLyapunov(random_state=0).fit(ds)
+    return ds, SampleLyapunov(random_state=0, checks="fast").fit(ds)
 
 
 # -- exactness on linear maps -------------------------------------------------------
