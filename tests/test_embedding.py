@@ -250,6 +250,8 @@ def test_henon_from_x_with_extra_dimensions(henon_x):
     res = embedded_spectrum(x, dim=3)
     assert res.spurious.sum() == 1
     np.testing.assert_allclose(res.exponents, HENON, rtol=0.02)
+    # Rosenstein on the same embedding agrees within 25 %: the verdict trusts it.
+    assert res.verdict.status == "reliable" and res.verdict.checks["methods"] < 0.25
 
 
 def test_embedded_spectrum_warns_when_nothing_matches(monkeypatch, henon_x):
