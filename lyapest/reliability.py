@@ -64,13 +64,20 @@ RELIABLE, UNRELIABLE, NO_CHAOS = "reliable", "unreliable", "no chaos detected"
 ZERO_FRACTION = 0.01
 
 #: Check limits of the full-state global spectrum (SampleLyapunov): a check
-#: fails above its limit. Chosen on the zoo (see the module docstring).
+#: fails above its limit. Chosen on the zoo at 100 points per period and
+#: N = 2·10^4 (benchmarks/results/verdict/full.md): the two estimates more
+#: than 25 % off (Rössler hyperchaos +5146 %: neighbours 0.28, evolution 0.30;
+#: the standard map +27 %: evolution 0.070) fail, and 2 of the 41 good ones
+#: (PWL jerk: neighbours 0.27; Zaslavsky: evolution 0.27). The evolution limit
+#: has little margin: the dissipative standard map (+7.8 %) gives 0.055.
+#: The halves of N = 2·10^4 differ by up to 44 % on good estimates of slowly
+#: mixing systems (Gingerbreadman), so that limit only catches gross drift.
 GLOBAL_LIMITS = {
-    "neighbours": (0.05, "lambda_1 moves by {value:.0%} with twice the neighbours per fit"),
-    "evolution": (0.05, "lambda_1 moves by {value:.0%} with maps over twice the steps"),
-    "halves": (0.15, "lambda_1 differs by {value:.0%} between the two halves of the data"),
+    "neighbours": (0.20, "lambda_1 moves by {value:.0%} with twice the neighbours per fit"),
+    "evolution": (0.06, "lambda_1 moves by {value:.0%} with maps over twice the steps"),
+    "halves": (0.50, "lambda_1 differs by {value:.0%} between the two halves of the data"),
     "zero_exponent": (
-        0.15,
+        0.25,
         "no exponent near 0 although the data look like a flow (smallest |lambda_i| is "
         "{value:.0%} of lambda_1)",
     ),
