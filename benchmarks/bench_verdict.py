@@ -80,8 +80,8 @@ def run_system(task: dict) -> dict:
 def rejudge(row: dict, est: str) -> str:
     """The status under the library's current limits, from the stored checks."""
     r = row[est]
-    if r["status"] != RELIABLE and r["status"] != "unreliable":
-        return r["status"]  # no chaos: not a matter of limits
+    if r["status"] not in (RELIABLE, "unreliable") or not np.isfinite(r["lambda1"]):
+        return r["status"]  # no chaos, or chaos without a measurement: not a matter of limits
     return judge(r["checks"], LIMITS[est]).status
 
 
@@ -98,7 +98,7 @@ def confusion(rows: list[dict]) -> list[dict]:
                 continue
             err = np.array([abs(r[est]["lambda1"] - r["ref"]) / abs(r["ref"]) for r in sel])
             nochaos = np.array([r[est]["status"] == "no chaos detected" for r in sel])
-            bad = (err > BAD) | nochaos
+            bad = ~(err <= BAD) | nochaos  # NaN (chaos, but no measurement) is bad
             status = np.array([rejudge(r, est) for r in sel])
             flagged = status != RELIABLE
             out.append(

@@ -1,0 +1,64 @@
+"""The verdict on a CI-sized subset of the zoo: bad estimates are caught, good ones trusted.
+
+Four systems at 100 points per mean period and N = 5000 (the series of
+``benchmarks/bench_zoo.py``, references from ``benchmarks/zoo_references.json``),
+full state. Measured (``benchmarks/bench_verdict.py --systems standard henon_3d
+rossler_hyperchaos chua --n 5000``): Rössler hyperchaos +2433 % and the standard
+map +36 % are flagged unreliable (neighbours / evolution step), Hénon 3-D
+(+0.4 %) and Chua (+3.6 %) are reliable.
+"""
+
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lyapest import SampleLyapunov, TrajectoryDataset
+from lyapest.reliability import RELIABLE, UNRELIABLE
+from lyapest.systems import zoo
+
+REFERENCES = json.loads(
+    (Path(__file__).resolve().parents[2] / "benchmarks" / "zoo_references.json").read_text()
+)
+
+
+def zoo_series(name: str, n: int = 5000, rate: float = 100.0):
+    """``n + 1`` states on the attractor at ``rate`` points per mean period, and ``dt``."""
+    base = zoo.get(name)
+    if base.is_flow:
+        dt = REFERENCES[name]["mean_period"] / rate
+        s = zoo.get(name, dt=dt, substeps=max(1, math.ceil(dt / base.dt - 1e-9)))
+        transient = int(round(20 * rate))
+        start = base.rollout(base.typical_state, n_steps=int(100.0 / base.dt))[-1]
+    else:
+        dt, s, transient = 1.0, base, 1000
+        start = base.rollout(base.typical_state, n_steps=1000)[-1]
+    with np.errstate(all="ignore"):
+        x = s.wrap(s.rollout(start, n_steps=transient + n)[transient:])
+    return TrajectoryDataset(x, dt=dt, periods=s.periods)
+
+
+@pytest.mark.parametrize(
+    "name, status, rel_error",
+    [
+        ("henon_3d", RELIABLE, 0.02),
+        ("chua", RELIABLE, 0.10),
+        ("standard", UNRELIABLE, None),  # +36 %: the torus map's bias
+        ("rossler_hyperchaos", UNRELIABLE, None),  # +2433 %
+    ],
+)
+def test_full_state_verdict_on_zoo_subset(name, status, rel_error):
+    ds = zoo_series(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = SampleLyapunov(random_state=0).fit(ds).global_spectrum()
+    reference = REFERENCES[name]["exponents"][0]
+    error = abs(res.exponents[0] - reference) / reference
+    assert res.verdict.status == status, (res.exponents[0], reference, res.verdict)
+    if rel_error is not None:
+        assert error < rel_error, (res.exponents[0], reference)
+    else:
+        assert error > 0.25 and res.verdict.reasons  # a bad number, and it says why
