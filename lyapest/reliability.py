@@ -85,9 +85,17 @@ GLOBAL_LIMITS = {
 }
 
 #: Check limits of the scalar maximum exponent (:func:`lyapest.max_lyapunov`).
+#: Chosen on the zoo at 100 points per period and N = 2·10^4, first coordinate
+#: (benchmarks/results/verdict/scalar.md). No limit separates good from bad
+#: there as cleanly as on the full state: with these, 8 of the 10 estimates
+#: more than 25 % off are caught (2 of them as "no chaos detected", 2 as
+#: unmeasured) and 8 of the 33 good ones flagged; the halves of the series
+#: disagree by 20-60 % on good estimates of slowly mixing flows (Thomas, Ueda),
+#: so that limit only catches gross drift. The stricter operating point
+#: (dimension 0.4) flags 4 of 33 good ones but catches only 6 of 10.
 SCALAR_LIMITS = {
     "dimension": (0.10, "lambda_1 moves by {value:.0%} with one more delay coordinate"),
-    "halves": (0.15, "lambda_1 differs by {value:.0%} between the two halves of the series"),
+    "halves": (0.70, "lambda_1 differs by {value:.0%} between the two halves of the series"),
     "start": (
         -1.5,
         "the nearest neighbours start at exp({value:.1f}) of the attractor's size: too few "
@@ -106,9 +114,12 @@ EMBEDDED_LIMITS = {
 }
 
 #: Pairs of a chaotic series separate until their mean log distance is within
-#: about one e-fold of the attractor's RMS radius; a periodic one's stay close
-#: (van der Pol, a sine: 10 e-folds below). Above this log ratio, "no straight
-#: stretch to fit" is not "no chaos".
+#: about one e-fold of the attractor's RMS radius (on the zoo: -1.1 to +0.3,
+#: but -2.7 and -2.4 for Moore-Spiegel and Sprott E); a periodic one's stay
+#: close (van der Pol, a sine: -11 and -12; a quasi-periodic sum of two sines:
+#: -3.9). Above this log ratio, "no straight stretch to fit" is not "no chaos".
+#: At -3.3 Moore-Spiegel and Sprott E would be fitted, +794 % and +299 % off
+#: (the latter passing every check): "no chaos detected" is the lesser error.
 MIN_SEPARATION_OF_CHAOS = -2.0
 
 
