@@ -154,6 +154,7 @@ def _run_cell(task: dict) -> dict:
                 "lambda1": float(g.exponents[0]),
                 "ci": [float(g.ci_low[0]), float(g.ci_high[0])],
                 "degenerate_fraction": float(g.degenerate_fraction),
+                "verdict": g.verdict.status,
                 "seconds": time.perf_counter() - t0,
             }
         if "scalar" in task["estimators"]:
@@ -161,7 +162,7 @@ def _run_cell(task: dict) -> dict:
             r = max_lyapunov(x[:, 0], dt)
             out["scalar"] = {
                 "lambda1": r.exponent,
-                "verdict": r.verdict,
+                "verdict": r.verdict.status,
                 "dim": r.dim,
                 "lag": r.lag,
                 "theiler": r.theiler,
@@ -217,6 +218,7 @@ def summarize(rows: list[dict], refs: dict) -> dict:
     out = []
     for key, errs in sorted(groups.items()):
         a = np.abs(np.array(errs))
+        a = np.where(np.isnan(a), np.inf, a)  # unmeasured (NaN): as far off as can be
         rate, n, noise, kind, est = key
         out.append(
             {
