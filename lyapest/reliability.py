@@ -39,6 +39,7 @@ points per mean period and ``N = 2·10^4``; the confusion they give is in
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,6 +57,7 @@ __all__ = [
     "looks_like_flow",
     "exact_repeat_fraction",
     "halves_disagreement",
+    "global_verdict",
 ]
 
 RELIABLE, UNRELIABLE, NO_CHAOS = "reliable", "unreliable", "no chaos detected"
@@ -255,3 +257,72 @@ def halves_disagreement(per_block: np.ndarray, block_steps: np.ndarray) -> float
     second = (per_block[half:] * w[half:]).sum(0) / w[half:].sum()
     with np.errstate(invalid="ignore"):
         return relative_change(np.nanmax(first), np.nanmax(second))
+
+
+def global_verdict(
+    exponents: np.ndarray,
+    per_block: np.ndarray,
+    block_steps: np.ndarray,
+    fit,
+    states: np.ndarray,
+    variants: dict[str, Callable[[], float]] | None = None,
+) -> Verdict:
+    """Verdict of a global spectrum estimated from local maps along recorded data.
+
+    Parameters
+    ----------
+    exponents : ndarray of shape (n,)
+        The estimate, descending (NaN where undetermined).
+    per_block, block_steps : ndarray
+        Per-block exponents and their steps (``SampleGlobalSpectrum``).
+    fit : LocalFit
+        Diagnostics of the local fits along the data (``degenerate``,
+        ``relative_residual``).
+    states : ndarray of shape (N, n)
+        The recorded states.
+    variants : dict of str to callable, optional
+        Per check name, a function giving ``lambda_1`` of a variant of the
+        estimator on the same data (``"neighbours"``, ``"evolution"``); its
+        relative change from ``exponents[0]`` is the check's value.
+
+    Returns
+    -------
+    Verdict
+        Judged against :data:`GLOBAL_LIMITS`.
+    """
+    repeats = exact_repeat_fraction(states)
+    lam1 = exponents[0]
+    finite = exponents[np.isfinite(exponents)]
+    scale = float(np.max(np.abs(finite))) if finite.size else 0.0
+    checks = {
+        "repeats": repeats,
+        "degenerate": float(np.mean(fit.degenerate)),
+        "residual": float(np.median(fit.relative_residual)),
+    }
+    if repeats > 0.5:
+        return judge(
+            checks,
+            GLOBAL_LIMITS,
+            no_chaos=f"{repeats:.0%} of the states repeat an earlier one exactly: the "
+            "recording is periodic (or stuck), with no neighbourhoods to separate",
+        )
+    if not np.isfinite(lam1):
+        checks["undetermined"] = float(np.isnan(exponents).sum())
+        reason = (
+            "lambda_1 is undetermined: the local maps are singular (the data do not span "
+            "the state space)"
+        )
+        return Verdict(UNRELIABLE, (reason,), checks)
+    if lam1 <= ZERO_FRACTION * scale:
+        return judge(
+            checks,
+            GLOBAL_LIMITS,
+            no_chaos=f"the largest exponent {lam1:.3g} is not positive (below "
+            f"{ZERO_FRACTION:.0%} of the largest |lambda_i|, {scale:.3g})",
+        )
+    checks["halves"] = halves_disagreement(per_block, block_steps)
+    if looks_like_flow(states) and exponents.size > 1:
+        checks["zero_exponent"] = float(np.min(np.abs(finite)) / lam1)
+    for name, variant in (variants or {}).items():
+        checks[name] = relative_change(lam1, variant())
+    return judge(checks, GLOBAL_LIMITS)

@@ -34,17 +34,7 @@ from lyapest.dataset import TrajectoryDataset
 from lyapest.estimator import SpectrumDiagnostics
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients
-from lyapest.reliability import (
-    GLOBAL_LIMITS,
-    UNRELIABLE,
-    ZERO_FRACTION,
-    Verdict,
-    exact_repeat_fraction,
-    halves_disagreement,
-    judge,
-    looks_like_flow,
-    relative_change,
-)
+from lyapest.reliability import Verdict, global_verdict
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import (
     as_actions,
@@ -661,58 +651,25 @@ class SampleLyapunov(BaseEstimator):
         )
 
     def _verdict(self, exponents, per_block, counts, fit) -> Verdict:
-        """The global spectrum's verdict from this fit's (and optional refits') checks."""
-        ds = self._dataset
-        repeats = exact_repeat_fraction(ds.states)
-        lam1 = exponents[0]
-        finite = exponents[np.isfinite(exponents)]
-        scale = float(np.max(np.abs(finite))) if finite.size else 0.0
-        checks = {
-            "repeats": repeats,
-            "degenerate": float(fit.degenerate.mean()),
-            "residual": float(np.median(fit.relative_residual)),
-        }
-        if repeats > 0.5:
-            return judge(
-                checks,
-                GLOBAL_LIMITS,
-                no_chaos=f"{repeats:.0%} of the states repeat an earlier one exactly: the "
-                "recording is periodic (or stuck), with no neighbourhoods to separate",
-            )
-        if not np.isfinite(lam1):
-            checks["undetermined"] = float(np.isnan(exponents).sum())
-            return Verdict(
-                UNRELIABLE,
-                (
-                    "lambda_1 is undetermined: the local maps are singular (the data do not "
-                    "span the state space)",
-                ),
-                checks,
-            )
-        if lam1 <= ZERO_FRACTION * scale:
-            return judge(
-                checks,
-                GLOBAL_LIMITS,
-                no_chaos=f"the largest exponent {lam1:.3g} is not positive (below "
-                f"{ZERO_FRACTION:.0%} of the largest |lambda_i|, {scale:.3g})",
-            )
-        checks["halves"] = halves_disagreement(per_block, counts)
-        if looks_like_flow(ds.states) and exponents.size > 1:
-            checks["zero_exponent"] = float(np.min(np.abs(finite)) / lam1)
+        """The global spectrum's verdict: this fit's checks, and refits' with checks="full"."""
+        variants = None
         if self.checks == "full":
             fast = {"checks": "fast", "n_bootstrap": 1}
-            k = min(2 * self.maps_.n_neighbors_, ds.n_samples - 1)
-            checks["neighbours"] = relative_change(
-                lam1, self._refit_lambda1(n_neighbors=k, **fast)
-            )
             tau = 2 * self.evolution_steps
-            checks["evolution"] = relative_change(
-                lam1,
-                self._refit_lambda1(
-                    evolution_steps=tau, horizon=tau * -(-self.horizon // tau), **fast
+            variants = {
+                "neighbours": partial(
+                    self._refit_lambda1,
+                    n_neighbors=min(2 * self.maps_.n_neighbors_, self._dataset.n_samples - 1),
+                    **fast,
                 ),
-            )
-        return judge(checks, GLOBAL_LIMITS)
+                "evolution": partial(
+                    self._refit_lambda1,
+                    evolution_steps=tau,
+                    horizon=tau * -(-self.horizon // tau),
+                    **fast,
+                ),
+            }
+        return global_verdict(exponents, per_block, counts, fit, self._dataset.states, variants)
 
     def _refit_lambda1(self, **changes) -> float:
         """``lambda_1`` of a copy of this estimator with ``changes``, on the same data."""
