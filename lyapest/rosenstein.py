@@ -264,9 +264,12 @@ def rosenstein(
     Warns
     -----
     RuntimeWarning
-        When the curve has no stretch of positive slope, or no pair separates
-        at all (exactly periodic data): the result then has exponent 0 and
-        ``verdict == "no chaos detected"``.
+        When the pairs stay close (their distance never comes within
+        ``exp(MIN_SEPARATION_OF_CHAOS)`` of the attractor's size) or no pair
+        separates at all (exactly periodic data): exponent 0 and
+        ``verdict.status == "no chaos detected"``. When the pairs do separate
+        but the curve has no straight stretch to fit (in bands of local slopes
+        of ±10 %, ±20 %, ±30 %): exponent NaN and ``"unreliable"``.
 
     Examples
     --------
