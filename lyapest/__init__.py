@@ -11,8 +11,10 @@ The layers, bottom up (see ``docs/architecture.md``):
 * :mod:`lyapest.dataset`, :mod:`lyapest.local_maps`, :mod:`lyapest.sample`:
   spectra from recorded trajectories alone;
 * :mod:`lyapest.embedding`, :mod:`lyapest.embedded_spectra`,
-  :mod:`lyapest.classic`, :mod:`lyapest.smoothing`: scalar or noisy
-  observations;
+  :mod:`lyapest.classic` (:mod:`lyapest.rosenstein`, :mod:`lyapest.wolf`),
+  :mod:`lyapest.smoothing`: scalar or noisy observations;
+* :mod:`lyapest.reliability`: the :class:`Verdict` every estimate from data
+  carries (reliable, unreliable with reasons, no chaos detected);
 * :mod:`lyapest.estimator`: the estimator protocol that the model
   (:class:`ModelEstimator`) and the data (:class:`SampleLyapunov`) implement;
 * :mod:`lyapest.landscape`, :mod:`lyapest.compare`, :mod:`lyapest.datasets`:
@@ -39,6 +41,7 @@ from lyapest.local_maps import LocalFit, LocalLinearMaps
 from lyapest.minari import from_minari
 from lyapest.model import GlobalSpectrum, global_spectrum, model_spectrum
 from lyapest.recording import record
+from lyapest.reliability import Verdict
 from lyapest.sample import AlongSpectra, SampleGlobalSpectrum, SampleLyapunov
 from lyapest.smoothing import estimate_smoothing, smooth
 from lyapest.spectrum import max_le, suple, truncated_spectra, windowed_spectra
@@ -67,6 +70,7 @@ __all__ = [
     "SampleLyapunov",
     "AlongSpectra",
     "SampleGlobalSpectrum",
+    "Verdict",
     # scalar and noisy series
     "delay_embed",
     "embed_dataset",
