@@ -28,7 +28,9 @@ def test_estimate_prints_interval_covering_literature_and_writes_spectra(
     reference = np.array([0.41922, -1.62319])
     np.testing.assert_allclose(values, reference, rtol=0.02)
     assert np.all((lo <= reference) & (reference <= hi))
+    assert "verdict: reliable" in text
     with np.load(out) as f:
+        assert str(f["verdict"]) == "reliable"
         assert f["spectra"].shape == (5000, 2)
         assert f["valid"].sum() == 5000 - 10
         assert not np.isnan(f["spectra"]).any()
@@ -58,7 +60,7 @@ def test_estimate_accepts_a_builtin_dataset_name(capsys):
     # (as one warning line on stderr: the CLI's warning format).
     with warnings.catch_warnings():
         warnings.simplefilter("always")  # as outside pytest, where warnings are shown
-        assert main(["estimate", "pendulum-rest", "--horizon", "10"]) == 0
+        assert main(["estimate", "pendulum-rest", "--horizon", "10", "--checks", "fast"]) == 0
     captured = capsys.readouterr()
     assert "lyapest: warning:" in captured.err and "neighbourhoods are degenerate" in captured.err
     text = captured.out
@@ -66,5 +68,6 @@ def test_estimate_accepts_a_builtin_dataset_name(capsys):
     values = [float(line.split()[1]) for line in text.splitlines() if line.startswith("lambda_")]
     # A forced pendulum near rest: area-preserving dynamics, exponents of opposite sign.
     assert len(values) == 2 and abs(sum(values)) < 0.1, values
+    assert "\nverdict: " in text
     assert main(["estimate", "no-such-data"]) == 1
     assert "nor a built-in dataset (pendulum-rest, " in capsys.readouterr().err
