@@ -1,5 +1,5 @@
 # Issue 14: the cart-pole's dataset SuPLE from rest, trust="cap" against the
-# plain one: the chosen trust-aware option (docs/landscapes.md, "When to trust a data-driven reward"): outside the data's coverage no state pays more than the best covered one.
+# plain one: the chosen trust-aware option (docs/rl.md, "When to trust a data-driven reward"): outside the data's coverage no state pays more than the best covered one.
 # The runs go into the plain sweep's folder (label suple-dataset+cap), so one
 # table holds both (the plain cell: sweep_pendulum_cartpole.yaml, same settings):
 #
@@ -7,7 +7,8 @@
 #   suple sweep docs/results/sweep_trust_cartpole.yaml
 #   suple table docs/results/runs/pendulum_cartpole --out docs/results/pendulum_cartpole
 #
-# Today's task (the task-profile issue has not landed), on which the scripted
+# The physical profile (rl.tasks; today's task, the plain cells' runs read as
+# it), on which the scripted
 # swing-up reaches upright (test error 0.665, reference_controllers.md).
 # 3 runs of 100k steps, about 10 CPU-minutes each with sbx-sac.
 results_dir: docs/results/runs/pendulum_cartpole
@@ -17,6 +18,7 @@ seeds: 3
 total_steps: 100000
 workers: 2
 train:
+  profile: physical
   trust: cap
   algorithm: sbx-sac
   n_envs: 8

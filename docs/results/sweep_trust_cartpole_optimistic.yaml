@@ -7,7 +7,8 @@
 #   suple sweep docs/results/sweep_trust_cartpole_optimistic.yaml
 #   suple table docs/results/runs/pendulum_cartpole --out docs/results/pendulum_cartpole
 #
-# Today's task (the task-profile issue has not landed), on which the scripted
+# The physical profile (rl.tasks; today's task, the plain cells' runs read as
+# it), on which the scripted
 # swing-up reaches upright (test error 0.665, reference_controllers.md).
 # 3 runs of 100k steps, about 10 CPU-minutes each with sbx-sac.
 results_dir: docs/results/runs/pendulum_cartpole
@@ -17,6 +18,7 @@ seeds: 3
 total_steps: 100000
 workers: 2
 train:
+  profile: physical
   trust: optimistic
   algorithm: sbx-sac
   n_envs: 8

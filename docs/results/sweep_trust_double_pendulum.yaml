@@ -1,25 +1,27 @@
 # Issue 14: the double pendulum's data rewards from rest, trust="cap" against
-# the plain ones: the chosen trust-aware option (docs/landscapes.md, "When to trust a data-driven reward"): outside the data's coverage no state pays more than the best covered one.
+# the plain ones: the chosen trust-aware option (docs/rl.md, "When to trust a data-driven reward"): outside the data's coverage no state pays more than the best covered one.
 # The runs go into the plain sweep's folder (label suple-dataset+cap, ...), so
-# one table holds both (the plain cells: sweep_double_pendulum.yaml, same
-# settings):
+# one table holds both (the plain cells: sweep_physical_double_pendulum.yaml,
+# same settings):
 #
-#   suple sweep docs/results/sweep_double_pendulum.yaml --rewards suple-dataset suple-online
+#   suple sweep docs/results/sweep_physical_double_pendulum.yaml --rewards suple-dataset suple-online
 #   suple sweep docs/results/sweep_trust_double_pendulum.yaml
-#   suple table docs/results/runs/double_pendulum --out docs/results/double_pendulum
+#   suple table docs/results/runs/physical_double_pendulum --out docs/results/physical_double_pendulum
 #
-# Today's task (the task-profile issue has not landed): the elbow-only double
-# pendulum from rest, on which no scripted reference solves the task.
+# The physical profile (torque at both joints, 4 N·m each, from rest), the
+# double pendulum a scripted reference solves (5/5 from rest,
+# docs/results/reference_controllers.md).
 # 6 runs of 300k steps: the 3 dataset runs about 6.5 CPU-minutes each after
 # their 31^4 landscape (41 CPU-minutes once, cached; the coverage ratios of its
 # grid about 70 s more, once, measured), the 3 online runs about an hour each.
-results_dir: docs/results/runs/double_pendulum
+results_dir: docs/results/runs/physical_double_pendulum
 systems: [double_pendulum]
 rewards: [suple-dataset, suple-online]
 seeds: 3
 total_steps: 300000
 workers: 2
 train:
+  profile: physical
   trust: cap
   algorithm: sbx-sac
   n_envs: 8
