@@ -1,7 +1,10 @@
 """Exploratory recording: a :class:`~lyapest.dataset.TrajectoryDataset` from a system.
 
 :func:`record` steps a :class:`~lyapest.systems.System` from given starts
-with exploratory, temporally correlated (Ornstein–Uhlenbeck) actions.
+with exploratory, temporally correlated (Ornstein–Uhlenbeck) actions;
+:func:`record_exploration` does it as a robot would, the applied actions
+bounded by the actuator (the built-in datasets, :mod:`lyapest.datasets`, are
+recorded with it).
 """
 
 from __future__ import annotations
@@ -11,7 +14,7 @@ import numpy as np
 from lyapest.dataset import TrajectoryDataset
 from lyapest.validation import as_states, nonnegative_int, positive_float, positive_int
 
-__all__ = ["record"]
+__all__ = ["record", "record_exploration"]
 
 
 def record(
@@ -115,5 +118,107 @@ def record(
         episode_ids=np.repeat(np.arange(n_ep), n_steps + 1),
         state_names=system.state_names,
         action_names=system.action_names if m else None,
+        periods=system.periods,
+    )
+
+
+def record_exploration(
+    system,
+    starts,
+    n_steps: int,
+    *,
+    max_action: float,
+    action_scale: float | None = None,
+    correlation_time: float = 1.0,
+    feedback=None,
+    seed: int | np.random.Generator | None = None,
+    state_limits=None,
+) -> TrajectoryDataset:
+    """Record episodes driven by bounded exploratory actions, as a robot would.
+
+    Like :func:`lyapest.record`, the exploration is an Ornstein–Uhlenbeck
+    process per episode and action coordinate, sampled exactly at the
+    control steps (``u_{k+1} = rho u_k + scale sqrt(1 - rho^2) xi_k``,
+    ``rho = exp(-dt / correlation_time)``, started from its stationary law);
+    unlike it, the applied (and recorded) action is bounded by the actuator:
+
+    ``a_k = clip(u_k - K s_k, -max_action, max_action)``.
+
+    With ``action_scale = max_action`` about a third of the actions sit at
+    the limits: the bang-bang pushes a swing-up needs.
+
+    Parameters
+    ----------
+    system : System
+        Stepped with ``system.step`` (the action held over each step).
+    starts : array_like of shape (n,) or (n_episodes, n)
+    n_steps : int
+        Steps per episode; each episode has ``n_steps + 1`` samples.
+    max_action : float
+        Actuator limit, in the action's units.
+    action_scale : float, optional
+        Stationary standard deviation of ``u``; default ``max_action``.
+    correlation_time : float, default=1.0
+        In the units of ``system.dt`` (s).
+    feedback : array_like of shape (m, n), optional
+        State feedback ``K`` (e.g. to keep a cart on its track); default none.
+    seed : int or numpy.random.Generator, optional
+    state_limits : array_like of shape (n,), optional
+        After every step each coordinate is clipped to ``±state_limits``
+        (``inf``: free): a task's rate clipping or position clamp.
+
+    Returns
+    -------
+    TrajectoryDataset
+        With the system's ``dt``, names and periods.
+
+    Examples
+    --------
+    >>> from lyapest import systems
+    >>> pend = systems.get("pendulum", dt=0.1, substeps=10)
+    >>> ds = record_exploration(pend, [0.0, 0.0], 50, max_action=1.25, seed=0)
+    >>> bool(abs(ds.actions).max() <= 1.25), ds.n_samples
+    (True, 51)
+    """
+    x, _ = as_states(starts, system.state_dim, "starts")
+    n_steps = positive_int(n_steps, "n_steps")
+    max_action = positive_float(max_action, "max_action")
+    scale = max_action if action_scale is None else positive_float(action_scale, "action_scale")
+    tau = positive_float(correlation_time, "correlation_time")
+    n, m = system.state_dim, system.action_dim
+    if m == 0:
+        raise ValueError(f"{system.name} has no actions to explore with; use lyapest.record")
+    gains = np.zeros((m, n)) if feedback is None else np.asarray(feedback, dtype=float)
+    if gains.shape != (m, n) or not np.all(np.isfinite(gains)):
+        raise ValueError(f"feedback must be finite gains of shape ({m}, {n}), got {gains.shape}")
+    limits = None if state_limits is None else np.asarray(state_limits, dtype=float)
+    if limits is not None and (limits.shape != (n,) or np.any(limits <= 0)):
+        raise ValueError(f"state_limits must be {n} positive bounds (inf: free), got {limits}")
+    rng = np.random.default_rng(seed)
+    rho = np.exp(-system.dt / tau)
+    innovation = scale * np.sqrt(1.0 - rho**2)
+    n_ep = x.shape[0]
+    u = rng.standard_normal((n_ep, m)) * scale
+    states = np.empty((n_steps + 1, n_ep, n))
+    actions = np.empty((n_steps + 1, n_ep, m))
+    for k in range(n_steps + 1):
+        a = np.clip(u - x @ gains.T, -max_action, max_action)
+        states[k], actions[k] = x, a
+        if k == n_steps:
+            break
+        x = system.step(x, a)
+        if limits is not None:
+            x = np.clip(x, -limits, limits)
+        u = rho * u + innovation * rng.standard_normal((n_ep, m))
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"the system diverged after {k + 1} step(s)")
+    rows = n_ep * (n_steps + 1)
+    return TrajectoryDataset(
+        states.transpose(1, 0, 2).reshape(rows, n),
+        actions.transpose(1, 0, 2).reshape(rows, m),
+        dt=float(system.dt),
+        episode_ids=np.repeat(np.arange(n_ep), n_steps + 1),
+        state_names=system.state_names,
+        action_names=system.action_names,
         periods=system.periods,
     )
