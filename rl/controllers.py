@@ -86,11 +86,6 @@ def lqr_gain(system: System, state, q_diag, r: float = 1.0) -> np.ndarray:
     return np.linalg.solve(rr + b.T @ p @ b, b.T @ p @ a)
 
 
-def _in_catch_ball(offset: np.ndarray, radius: float) -> np.ndarray:
-    """The double pendulums' catch, (batch,) bool: ``|(Δθ1, 0.3 Δθ̇1, Δθ2, 0.3 Δθ̇2)| < radius``."""
-    return np.linalg.norm(offset * np.array([1.0, 0.3, 1.0, 0.3]), axis=1) < radius
-
-
 class ReferenceController(ABC):
     """A scripted policy: swing up by energy pumping, catch with LQR.
 
@@ -242,7 +237,27 @@ class CartPoleSwingUp(ReferenceController):
         return ((s.cart_mass + s.pole_mass) * accel)[:, None]
 
 
-class AcrobotSwingUp(ReferenceController):
+class _BallCatch(ReferenceController):
+    """What the double pendulums' controllers share: an LQR catch inside a ball about upright.
+
+    The LQR weighs angles 10 and rates 1; the ball is
+    ``|(Δθ1, 0.3 Δθ̇1, Δθ2, 0.3 Δθ̇2)| < catch_radius``.
+    """
+
+    def __init__(self, system: System, max_action: float, catch_radius: float) -> None:
+        super().__init__(system, max_action)
+        self.catch_radius = float(catch_radius)
+        self._gain = lqr_gain(system, self.upright, [10.0, 1.0, 10.0, 1.0])
+
+    @property
+    def gain(self) -> np.ndarray:  # noqa: D102
+        return self._gain
+
+    def in_catch_region(self, offset):  # noqa: D102
+        return np.linalg.norm(offset * np.array([1.0, 0.3, 1.0, 0.3]), axis=1) < self.catch_radius
+
+
+class AcrobotSwingUp(_BallCatch):
     """Double pendulum driven at the elbow: Spong's swing-up with an energy term, LQR catch.
 
     Away from upright the elbow follows ``θ2* = α arctan(θ̇1)`` through
@@ -271,18 +286,9 @@ class AcrobotSwingUp(ReferenceController):
         energy_gain: float = 0.2,
         catch_radius: float = 0.3,
     ):
-        super().__init__(system, max_action)
+        super().__init__(system, max_action, catch_radius)
         self.alpha, self.kp, self.kd = float(alpha), float(kp), float(kd)
         self.energy_gain = float(energy_gain)
-        self.catch_radius = float(catch_radius)
-        self._gain = lqr_gain(system, self.upright, [10.0, 1.0, 10.0, 1.0])
-
-    @property
-    def gain(self) -> np.ndarray:  # noqa: D102
-        return self._gain
-
-    def in_catch_region(self, offset):  # noqa: D102
-        return _in_catch_ball(offset, self.catch_radius)
 
     def swing_up(self, states):  # noqa: D102
         s = self.system
@@ -298,7 +304,7 @@ class AcrobotSwingUp(ReferenceController):
         return (tau + self.energy_gain * deficit * w2)[:, None]
 
 
-class PaperAcrobotSwingUp(ReferenceController):
+class PaperAcrobotSwingUp(_BallCatch):
     """The authors' acrobot (paper profile): a bang-bang search for height, LQR catch.
 
     With the elbow's rate clipped to ±1 rad/s and the shoulder's to ±4 rad/s
@@ -334,23 +340,13 @@ class PaperAcrobotSwingUp(ReferenceController):
         speed_weight: float = 0.2,
         catch_radius: float = 0.6,
     ):
-        super().__init__(system, max_action)
+        super().__init__(system, max_action, catch_radius)
         limits = dict(velocity_limits or {})
         self.limits = np.array([limits.get(n, np.inf) for n in system.state_names], dtype=float)
         self.sequences = max_action * np.array(
             list(itertools.product((-1.0, 1.0), repeat=int(horizon)))
         )
         self.speed_weight = float(speed_weight)
-        self.catch_radius = float(catch_radius)
-        self._gain = lqr_gain(system, self.upright, [10.0, 1.0, 10.0, 1.0])
-
-    @property
-    def gain(self) -> np.ndarray:  # noqa: D102
-        return self._gain
-
-    def in_catch_region(self, offset):  # noqa: D102
-        weights = np.array([1.0, 0.3, 1.0, 0.3])
-        return np.linalg.norm(offset * weights, axis=1) < self.catch_radius
 
     def swing_up(self, states):  # noqa: D102
         n_seq, horizon = self.sequences.shape
@@ -366,7 +362,7 @@ class PaperAcrobotSwingUp(ReferenceController):
         return self.sequences[best, :1]
 
 
-class DoublePendulumSwingUp(ReferenceController):
+class DoublePendulumSwingUp(_BallCatch):
     """Double pendulum driven at both joints: shoulder energy pump, elbow PD, LQR catch.
 
     Away from upright the shoulder pumps energy bang-bang,
@@ -404,17 +400,8 @@ class DoublePendulumSwingUp(ReferenceController):
                 f"DoublePendulumSwingUp needs torques at both joints; {system.name!r} has "
                 f"{system.action_dim} action(s); use AcrobotSwingUp for the elbow-only one"
             )
-        super().__init__(system, max_action)
+        super().__init__(system, max_action, catch_radius)
         self.kp, self.kd = float(kp), float(kd)
-        self.catch_radius = float(catch_radius)
-        self._gain = lqr_gain(system, self.upright, [10.0, 1.0, 10.0, 1.0])
-
-    @property
-    def gain(self) -> np.ndarray:  # noqa: D102
-        return self._gain
-
-    def in_catch_region(self, offset):  # noqa: D102
-        return _in_catch_ball(offset, self.catch_radius)
 
     def swing_up(self, states):  # noqa: D102
         shoulder = self._pump(states, states[:, 1])
