@@ -171,6 +171,10 @@ def _row(path: Path) -> RunRow:
         raise ValueError(f"{path} is not a result of suple train ({exc!r})") from None
 
 
+#: Profiles whose episodes start at rest (plus noise); others start from their own reset.
+REST_PROFILES = {"physical", "elbow"}
+
+
 def _legacy_profile(system: str) -> str:
     """The profile of a run written before profiles existed (``Task.legacy_profile``)."""
     return tasks.TASKS[system].legacy_profile if system in tasks.TASKS else "physical"
@@ -260,7 +264,7 @@ def write_table(
     table = markdown_table(rows)
     note = (
         f"\n{len(rows)} finished run(s), {unfinished} unfinished (not included). Test error: "
-        "mean ± std over the final models × 5 test trajectories from rest; success: mean "
+        f"mean ± std over the final models × 5 test trajectories {_starts(rows)}; success: mean "
         "distance to upright over the last quarter of the episode below 0.2 rad "
         "(docs/rl.md).\n"
     )
@@ -361,14 +365,23 @@ def _plot_curves(path: Path, rows: Sequence[RunRow], system: str) -> None:
     plt.close(fig)
 
 
+def _starts(rows: Sequence[RunRow]) -> str:
+    """Where the runs' episodes start: rest, or a profile's own reset (``paper``: the authors')."""
+    profiles = sorted({row.profile for row in rows})
+    if set(profiles) <= REST_PROFILES:
+        return "from rest"
+    return f"from the {', '.join(profiles)} profile's reset"
+
+
 def _curves_title(rows: Sequence[RunRow], system: str) -> str:
-    """Say how the plotted runs were trained; every test starts from rest."""
+    """Say how the plotted runs were trained; every test starts from the profile's reset."""
     resets = {row.random_reset for row in rows}
+    starts = _starts(rows)
     if len(resets) > 1:
-        trained = "from rest and with random resets"
+        trained = f"{starts} and with random resets"
     else:
-        trained = "with random resets" if True in resets else "from rest"
-    return f"{system}: SAC trained {trained}, tested from rest"
+        trained = "with random resets" if True in resets else starts
+    return f"{system}: SAC trained {trained}, tested {starts}"
 
 
 def _aligned(runs: Sequence[RunRow]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
