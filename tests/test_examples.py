@@ -54,23 +54,20 @@ def test_coordinate_conventions_example():
 def test_gym_acrobot_report_by_import_path(tmp_path, monkeypatch, render_html):
     """``lyapest compare`` on Acrobot-v1 from a custom system path and a recorded file."""
     pytest.importorskip("gymnasium")
-    import gymnasium as gym
-
     from lyapest.cli import main
     from lyapest.plotting.reports import FIGURES
 
     monkeypatch.syspath_prepend(str(EXAMPLES))
-    acrobot = _load("gym_acrobot")
     data = tmp_path / "acrobot.npz"
-    acrobot.record(gym.make("Acrobot-v1"), 4000, seed=0).save(data)
+    _load("acrobot_v1").record(4000, seed=0).save(data)
     out = tmp_path / "report"
-    args = ["compare", "--system", "gym_acrobot:acrobot_system", "--dataset", str(data)]
+    args = ["compare", "--system", "acrobot_v1:acrobot_system", "--dataset", str(data)]
     fast = ["--grid", "9", "--n-test", "300", "--sizes", "0.5,1", "--neighbor-factors", "2"]
     assert main([*args, *fast, "--out", str(out), "--quiet"]) == 0
     metrics = json.loads((out / "metrics.json").read_text())
     # Measured 0.981 at these 4000 transitions (0.9952 at 20k: docs/reports/acrobot-v1).
     assert metrics["system"] == "acrobot_v1" and metrics["suple_spearman"] > 0.95
-    assert "--system gym_acrobot:acrobot_system" in (out / "report.md").read_text()
+    assert "--system acrobot_v1:acrobot_system" in (out / "report.md").read_text()
     dom = render_html(out / "report.html")
     n = len(set(FIGURES.values()))
     assert f"images decoded: {n} of {n}" in dom, dom[-500:]
