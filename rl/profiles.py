@@ -38,7 +38,6 @@ __all__ = [
     "TaskProfile",
     "LyapunovForm",
     "DEFAULT_PROFILE",
-    "clip_with_jacobian",
 ]
 
 #: The profile of a task when none is named.
@@ -241,35 +240,3 @@ class TaskProfile:
         if source == "model" and form.landscape_params:
             options["landscape_params"] = dict(form.landscape_params)
         return options
-
-
-def clip_with_jacobian(states, lower, upper, jacobians=None):
-    """Clip states to a box, with the Jacobian of the clip map applied.
-
-    The clip ``c(s) = min(max(s, lower), upper)`` has the Jacobian ``I`` with
-    the rows of the clipped coordinates zeroed: a clipped coordinate no
-    longer depends on anything. Composed with a step's Jacobian ``J`` that
-    zeroes the same rows of ``J``.
-
-    Parameters
-    ----------
-    states : ndarray of shape (batch, n)
-    lower, upper : ndarray of shape (n,)
-        Bounds, ``-inf``/``inf`` where free.
-    jacobians : ndarray of shape (batch, n, k), optional
-        Jacobians of the states with respect to anything (the step's tangent
-        map); returned with the clipped rows set to zero.
-
-    Returns
-    -------
-    clipped : ndarray of shape (batch, n)
-    jacobians : ndarray of shape (batch, n, k) or None
-    """
-    x = np.asarray(states, dtype=float)
-    clipped = np.clip(x, lower, upper)
-    if jacobians is None:
-        return clipped, None
-    active = (x < lower) | (x > upper)
-    jac = np.array(jacobians, dtype=float)
-    jac[active] = 0.0
-    return clipped, jac

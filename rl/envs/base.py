@@ -28,7 +28,6 @@ from gymnasium import spaces
 from lyapest.systems.base import System
 from lyapest.validation import as_states
 from rl import tasks
-from rl.profiles import clip_with_jacobian
 from rl.rewards import TASK_REWARDS, Reward, make_reward
 
 __all__ = ["LyapestEnv", "Canvas", "step_together", "decode_observations"]
@@ -233,7 +232,7 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
 
         :func:`step_together` (behind :meth:`step`) applies it to each
         environment's row of ``system.step``'s result. The profile's velocity
-        and position limits clip (:func:`rl.profiles.clip_with_jacobian`);
+        and position limits clip the state;
         the physical profiles have none; the cart-pole's track has walls.
 
         Parameters
@@ -246,7 +245,7 @@ class LyapestEnv(gym.Env[np.ndarray, np.ndarray]):
         """
         if self._clip is None:
             return state
-        return clip_with_jacobian(state[None], *self._clip)[0][0]
+        return np.clip(state, *self._clip)
 
     def _info(self) -> dict[str, Any]:
         return {"state": self.state.copy()}

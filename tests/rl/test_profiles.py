@@ -7,7 +7,6 @@ import pytest
 from lyapest import systems
 from lyapest.integrate import euler_step
 from rl.config import TrainConfig
-from rl.profiles import clip_with_jacobian
 from rl.rewards import make_reward
 from rl.tasks import get as get_task
 
@@ -91,15 +90,6 @@ def test_euler_step_and_its_exact_tangent():
         ValueError, match="integrator='midpoint' is unknown; valid: 'rk4', 'euler'"
     ):
         systems.get("pendulum", integrator="midpoint")
-
-
-def test_clip_jacobian_zeroes_the_clipped_rows():
-    x = np.array([[0.5, 5.0, -3.0]])
-    lim = np.array([np.inf, 4.0, 1.0])
-    jac = np.ones((1, 3, 3))
-    clipped, out = clip_with_jacobian(x, -lim, lim, jac)
-    np.testing.assert_array_equal(clipped, [[0.5, 4.0, -1.0]])
-    np.testing.assert_array_equal(out[0], [[1, 1, 1], [0, 0, 0], [0, 0, 0]])
 
 
 def test_paper_pendulum_resets_and_clips():
