@@ -83,6 +83,11 @@ class RunRow:
     steps_per_second : float
     curve : list of dict
         The run's ``eval.csv`` rows.
+    profile : str
+    cpu_seconds : float or None
+        CPU time of the training process (``train_cpu_seconds``), s; None for
+        runs written before it was recorded. Landscapes computed before
+        training (and cached) are not in it.
     """
 
     path: Path
@@ -98,6 +103,7 @@ class RunRow:
     steps_per_second: float
     curve: list[dict]
     profile: str = "physical"
+    cpu_seconds: float | None = None
 
     @property
     def group(self) -> str:
@@ -166,9 +172,14 @@ def _row(path: Path) -> RunRow:
             steps_per_second=float(result["steps_per_second"]),
             curve=list(result["evaluations"]),
             profile=str(config.get("profile") or _legacy_profile(config["system"])),
+            cpu_seconds=_optional_float(result.get("train_cpu_seconds")),
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise ValueError(f"{path} is not a result of suple train ({exc!r})") from None
+
+
+def _optional_float(value: Any) -> float | None:
+    return None if value is None else float(value)
 
 
 #: Profiles whose episodes start at rest (plus noise); others start from their own reset.
@@ -204,8 +215,9 @@ def markdown_table(rows: Sequence[RunRow]) -> str:
     """
     lines = [
         "| system | reward | runs | steps | test error (rad) | success rate | runs solved "
-        "| first solved at (steps) | best-by-train-reward test error (rad) |",
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| first solved at (steps) | best-by-train-reward test error (rad) "
+        "| training CPU-min per run |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for (system, group), runs in _groups(rows).items():
         errors = np.concatenate([r.errors for r in runs])
@@ -218,9 +230,42 @@ def markdown_table(rows: Sequence[RunRow]) -> str:
         lines.append(
             f"| {system} | {group} | {len(runs)} | {steps_text} | {_mean_std(errors)} "
             f"| {success.mean():.0%} ({success.sum()}/{success.size}) | {solved}/{len(runs)} "
-            f"| {_first_solved_text(runs)} | {best_text} |"
+            f"| {_first_solved_text(runs)} | {best_text} | {_cpu_minutes_text(runs)} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _cpu_minutes_text(runs: Sequence[RunRow]) -> str:
+    """Median training CPU-minutes per run (n/a where no run recorded it)."""
+    minutes = [r.cpu_seconds / 60 for r in runs if r.cpu_seconds is not None]
+    return f"{np.median(minutes):.1f}" if minutes else "n/a"
+
+
+def compute_note(rows: Sequence[RunRow]) -> str:
+    """One sentence on the training compute of these runs (the table's accounting).
+
+    Parameters
+    ----------
+    rows : sequence of RunRow
+
+    Returns
+    -------
+    str
+        Total training CPU-hours, how many runs recorded it, and the share of
+        the online runs (their landscape refits happen during training).
+    """
+    timed = [r for r in rows if r.cpu_seconds is not None]
+    if not timed:
+        return "Training compute: not recorded by these runs."
+    total = sum(r.cpu_seconds for r in timed) / 3600
+    online = sum(r.cpu_seconds for r in timed if "-online" in r.label) / 3600
+    untimed = len(rows) - len(timed)
+    return (
+        f"Training compute: {total:.2f} CPU-hours over {len(timed)} run(s)"
+        + (f" ({untimed} without a record)" if untimed else "")
+        + (f", {online:.2f} of them in the online runs" if online else "")
+        + "; landscapes computed once before training (and cached) are not included."
+    )
 
 
 def _first_solved_text(runs: Sequence[RunRow]) -> str:
@@ -266,7 +311,7 @@ def write_table(
         f"\n{len(rows)} finished run(s), {unfinished} unfinished (not included). Test error: "
         f"mean ± std over the final models × 5 test trajectories {_starts(rows)}; success: mean "
         "distance to upright over the last quarter of the episode below 0.2 rad "
-        "(docs/rl.md).\n"
+        f"(docs/rl.md). {compute_note(rows)}\n"
     )
     files = [out_dir / "table.md", out_dir / "runs.csv", out_dir / "curves.csv"]
     with atomic_path(files[0]) as tmp:
@@ -318,6 +363,7 @@ def _run_record(row: RunRow, root: Path) -> dict[str, Any]:
         "best_step": row.best_step,
         "best_test_error": None if row.best_errors is None else float(row.best_errors.mean()),
         "steps_per_second": row.steps_per_second,
+        "train_cpu_seconds": row.cpu_seconds,
         "errors": " ".join(f"{e:.4f}" for e in row.errors),
         "run_dir": str(row.path.relative_to(root)) if row.path.is_relative_to(root) else "",
     }

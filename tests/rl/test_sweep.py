@@ -9,7 +9,7 @@ pytest.importorskip("stable_baselines3")
 
 from rl.cli import main  # noqa: E402
 from rl.sweep import SweepConfig, parse_label, run_sweep  # noqa: E402
-from rl.table import RunRow, _curves_title, load_results, markdown_table  # noqa: E402
+from rl.table import RunRow, _curves_title, compute_note, load_results, markdown_table  # noqa: E402
 from rl.train import RESULT_FILE  # noqa: E402
 
 TINY = {
@@ -262,7 +262,7 @@ def test_the_cli_narrows_a_sweep_and_names_what_is_not_in_it(tmp_path, capsys):
 
 
 # -- the table against known numbers ----------------------------------------------------------
-def row(label, errors, success, seed=0, curve=(), random_reset=False):
+def row(label, errors, success, seed=0, curve=(), random_reset=False, cpu_seconds=None):
     errors = np.asarray(errors, dtype=float)
     return RunRow(
         path=Path("r"),
@@ -277,6 +277,7 @@ def row(label, errors, success, seed=0, curve=(), random_reset=False):
         best_step=500,
         steps_per_second=100.0,
         curve=[{"step": step, "success_rate": rate} for step, rate in curve],
+        cpu_seconds=cpu_seconds,
     )
 
 
@@ -292,9 +293,28 @@ def test_the_table_pools_models_and_trajectories():
     # all-success evaluations at 1000, 500 (solved, then lost) and 1000 steps.
     assert (
         "| pendulum | quadratic | 3 | 1,000 | 1.667 ± 0.943 | 83% (5/6) | 2/3 "
-        "| 1,000 (3/3 runs) | 0.833 ± 0.471 |" in table
+        "| 1,000 (3/3 runs) | 0.833 ± 0.471 | n/a |" in table
     )
     assert "| pendulum | sparse | 1 | 1,000 | 2.000 ± 0.000 | 0% (0/2) | 0/1 | never |" in table
+
+
+def test_the_table_accounts_for_training_compute():
+    rows = [
+        row("quadratic", [1.0], [True], seed=0, cpu_seconds=600.0),
+        row("quadratic", [1.0], [True], seed=1, cpu_seconds=1200.0),
+        row("quadratic", [1.0], [True], seed=2, cpu_seconds=300.0),
+        row("suple-online", [1.0], [True], cpu_seconds=3600.0),
+        row("sparse", [1.0], [True]),
+    ]
+    table = markdown_table(rows)
+    assert table.splitlines()[2].endswith("| 10.0 |")  # median of 10, 20, 5 minutes
+    assert table.splitlines()[3].endswith("| 60.0 |")
+    assert compute_note(rows) == (
+        "Training compute: 1.58 CPU-hours over 4 run(s) (1 without a record), 1.00 of them "
+        "in the online runs; landscapes computed once before training (and cached) are not "
+        "included."
+    )
+    assert compute_note(rows[-1:]) == "Training compute: not recorded by these runs."
 
 
 def test_the_curves_title_says_how_the_runs_were_trained():
