@@ -454,8 +454,14 @@ class LocalLinearMaps(BaseEstimator):
 
     # -- queries --------------------------------------------------------------
     def local_fit(
-        self, states, actions=None, *, sample_index=None, report: bool = True
-    ) -> LocalFit:
+        self,
+        states,
+        actions=None,
+        *,
+        sample_index=None,
+        report: bool = True,
+        return_polynomial: bool = False,
+    ):
         """Fit the local maps at a batch of queries.
 
         Parameters
@@ -469,10 +475,18 @@ class LocalLinearMaps(BaseEstimator):
         report : bool, default=True
             Apply ``on_degenerate`` to this batch; ``False`` leaves it to the
             caller (who may aggregate several batches).
+        return_polynomial : bool, default=False
+            Also return each query's whole fitted polynomial.
 
         Returns
         -------
         LocalFit
+        polynomial : ndarray of shape (batch, p, n)
+            Only with ``return_polynomial``: row 0 the intercept, then one row
+            per monomial of :func:`~lyapest.lstsq.polynomial_features` of
+            ``v = (z - z_q) / radius_q`` (``z`` the scaled, wrapped
+            coordinates of the neighbour search, ``p = n_coefficients_``);
+            ``[1, monomials(v)] @ polynomial`` predicts ``s' - s_q``.
         """
         x, u, _ = self._check_queries(states, actions)
         batch = x.shape[0]
@@ -497,11 +511,15 @@ class LocalLinearMaps(BaseEstimator):
                     u[sl],
                     None if episode is None else episode[sl],
                     None if time is None else time[sl],
+                    return_polynomial,
                 )
             )
-        fit = LocalFit(*(np.concatenate([getattr(p, f) for p in parts]) for f in _FIELDS))
+        fits = [part[0] for part in parts] if return_polynomial else parts
+        fit = LocalFit(*(np.concatenate([getattr(p, f) for p in fits]) for f in _FIELDS))
         if report:
             self.report_degenerate(fit.degenerate)
+        if return_polynomial:
+            return fit, np.concatenate([part[1] for part in parts])
         return fit
 
     def report_degenerate(self, degenerate: np.ndarray) -> None:
@@ -549,7 +567,12 @@ class LocalLinearMaps(BaseEstimator):
         order = np.argsort(excluded, axis=1, kind="stable")[:, :k]
         return np.take_along_axis(dist, order, 1), np.take_along_axis(idx, order, 1)
 
-    def _fit_chunk(self, x, u, episode, time) -> LocalFit:
+    def _fit_chunk(self, x, u, episode, time, polynomial: bool = False):
+        """Local fits at a chunk of queries; with ``polynomial``, also the whole polynomials.
+
+        The polynomial of query ``q``, shape (p, n), maps ``[1, monomials(v)]``,
+        ``v = (z - z_q) / radius_q`` in scaled coordinates, to ``s' - s_q``.
+        """
         n, d = self.state_dim_, self.n_features_
         if self.discrete_actions_:
             group = match_actions(u, self.action_values_, "actions")
@@ -597,7 +620,7 @@ class LocalLinearMaps(BaseEstimator):
             b = np.full((len(x), n, self.action_dim_), np.nan)
         else:
             b = slopes[:, :, n:]
-        return LocalFit(
+        fit = LocalFit(
             A=slopes[:, :, :n],
             B=b,
             prediction=self._wrap_state(x + intercept),
@@ -608,6 +631,9 @@ class LocalLinearMaps(BaseEstimator):
             radius=radius,
             degenerate=degenerate,
         )
+        if not polynomial:
+            return fit
+        return fit, np.concatenate([intercept[:, None, :], coef], axis=1)
 
     def jacobians(self, states, actions=None) -> tuple[np.ndarray, np.ndarray]:
         """Estimated Jacobians of the ``evolution_steps``-step map.
@@ -653,7 +679,7 @@ class LocalLinearMaps(BaseEstimator):
         """
         return self.local_fit(states, actions)
 
-    def along(self, dataset: TrajectoryDataset | None = None) -> LocalFit:
+    def along(self, dataset: TrajectoryDataset | None = None, *, return_polynomial: bool = False):
         """Local fits at every sample of a dataset.
 
         Parameters
@@ -661,11 +687,15 @@ class LocalLinearMaps(BaseEstimator):
         dataset : TrajectoryDataset, optional
             Default: the fitted dataset. When it is the fitted dataset, the
             Theiler window excludes each sample's own temporal neighbours.
+        return_polynomial : bool, default=False
+            Also return the fitted polynomials (as :meth:`local_fit`).
 
         Returns
         -------
         LocalFit
             One row per sample of ``dataset``.
+        polynomial : ndarray of shape (N, p, n)
+            Only with ``return_polynomial``.
         """
         check_is_fitted(self, "tree_")
         ds = self._fit_dataset if dataset is None else dataset
@@ -678,7 +708,26 @@ class LocalLinearMaps(BaseEstimator):
             last = np.flatnonzero(ds.steps_left() == 0)
             actions = actions.copy()
             actions[last] = actions[last - 1]
-        return self.local_fit(ds.states, actions, sample_index=index)
+        return self.local_fit(
+            ds.states, actions, sample_index=index, return_polynomial=return_polynomial
+        )
+
+    def fitted_samples(self):
+        """The samples the neighbour search indexes, as local fits see them.
+
+        Returns
+        -------
+        sample_index : ndarray of int of shape (N,)
+            Row of the fitted dataset of each indexed sample (those with a
+            successor ``evolution_steps`` later), in the order of ``z``.
+        z : ndarray of shape (N, d)
+            Their scaled, wrapped search coordinates.
+        search : GroupedSearch
+            The neighbour search over ``z`` (grouped by action value with
+            discrete actions); its indices are rows of ``z``.
+        """
+        check_is_fitted(self, "tree_")
+        return np.flatnonzero(self._row_of_sample >= 0), self._z, self._search
 
     def is_fit_dataset(self, ds: TrajectoryDataset) -> bool:
         """Whether ``ds`` holds the same samples as the fitted dataset.

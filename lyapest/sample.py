@@ -30,6 +30,7 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
+from lyapest.blend import BlendedMaps
 from lyapest.dataset import TrajectoryDataset
 from lyapest.estimator import SpectrumDiagnostics
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
@@ -80,6 +81,8 @@ PARAM_CHECKS = {
     "base": partial(check_real, low=1.0, low_inclusive=False, allow_none=True),
     "order": partial(check_option, options=(None, 1, 2, 3)),
     "checks": partial(check_option, options=("full", "fast")),
+    "predictor": partial(check_option, options=("local_fit", "blend")),
+    "n_blend": partial(check_int, low=1),
 }
 
 #: ``order=None`` picks the highest order up to 3 with at most this many coefficients.
@@ -191,7 +194,7 @@ class SampleGlobalSpectrum:
 
 
 def predictor_spectra(
-    maps: LocalLinearMaps,
+    maps: LocalLinearMaps | BlendedMaps,
     states,
     action=None,
     horizon: int = 20,
@@ -209,8 +212,10 @@ def predictor_spectra(
 
     Parameters
     ----------
-    maps : LocalLinearMaps
-        Fitted.
+    maps : LocalLinearMaps or BlendedMaps
+        Fitted local maps (a local fit per state and step), or their
+        polynomials at the recorded samples blended at each state
+        (:class:`~lyapest.blend.BlendedMaps`, ``predictor="blend"``).
     states : array_like of shape (n,) or (batch, n)
     action : array_like of shape (m,) or (batch, m), optional
         Held constant over the horizon; default zero (with discrete actions
@@ -229,6 +234,8 @@ def predictor_spectra(
     diagnostics : SpectrumDiagnostics
         Only with ``return_diagnostics``.
     """
+    step = maps.step if isinstance(maps, BlendedMaps) else partial(_local_step, maps)
+    maps = maps.maps if isinstance(maps, BlendedMaps) else maps
     check_is_fitted(maps, "tree_")
     x, single = as_states(states, maps.state_dim_)
     u = maps.query_actions(action, x.shape[0])
@@ -242,7 +249,7 @@ def predictor_spectra(
     for lo in range(0, x.shape[0], chunk_size):
         sl = slice(lo, lo + chunk_size)
         fits: list = []
-        acc = accumulate_log_stretch(_predictor_jacobians(maps, x[sl], u[sl], n_maps, fits))
+        acc = accumulate_log_stretch(_predictor_jacobians(step, x[sl], u[sl], n_maps, fits))
         out[sl] = to_rate(acc.total, horizon, maps.dt_, base)
         parts.append(
             SpectrumDiagnostics(
@@ -262,13 +269,19 @@ def predictor_spectra(
     return out, diagnostics
 
 
-def _predictor_jacobians(maps, x, u, n_maps, fits):
-    """Yield the local maps' Jacobians along the predicted path; record each fit's diagnostics."""
+def _local_step(maps, x, u):
+    """One step of the local-fit predictor: successor, Jacobian, fit diagnostics."""
+    fit = maps.local_fit(x, u, report=False)
+    return fit.prediction, fit.A, fit.degenerate, fit.relative_residual, fit.radius
+
+
+def _predictor_jacobians(step, x, u, n_maps, fits):
+    """Yield the predictor's Jacobians along the predicted path; record each step's diagnostics."""
     for _ in range(n_maps):
-        fit = maps.local_fit(x, u, report=False)
-        fits.append((fit.degenerate, fit.relative_residual, fit.radius, x))
-        yield fit.A
-        x = fit.prediction
+        prediction, jacobian, degenerate, relative_residual, radius = step(x, u)
+        fits.append((degenerate, relative_residual, radius, x))
+        yield jacobian
+        x = prediction
 
 
 class SampleLyapunov(BaseEstimator):
@@ -333,6 +346,16 @@ class SampleLyapunov(BaseEstimator):
         ``"full"`` refits with twice the neighbours and with maps over twice the
         steps (about three times the cost of a fit), ``"fast"`` uses only this
         fit (halves of the data, the flow's zero exponent, degenerate fits).
+    predictor : {"local_fit", "blend"}, default="local_fit"
+        How :meth:`spectrum` predicts at arbitrary states. ``"local_fit"``:
+        a local fit at every state and step. ``"blend"``: the local
+        polynomials fitted once at the recorded samples (by :meth:`fit`, at
+        the cost of the fits along the data), the ``n_blend`` nearest blended
+        with inverse-square distance weights, and the exact Jacobian of that
+        blend (:class:`~lyapest.blend.BlendedMaps`): several times faster per
+        state at the accuracy of the local fit (``docs/performance.md``).
+    n_blend : int, default=8
+        Fitted samples blended at each state with ``predictor="blend"``.
 
     Attributes
     ----------
@@ -343,8 +366,11 @@ class SampleLyapunov(BaseEstimator):
     jacobians_ : ndarray of shape (N, n, n)
         Estimated ``evolution_steps``-step Jacobians at the fitted samples.
     fit_diagnostics_ : LocalFit
-        Diagnostics of those fits. With ``on_degenerate="ignore"`` both are
-        computed on first use (:meth:`spectrum` does not need them).
+        Diagnostics of those fits. With ``on_degenerate="ignore"`` and
+        ``predictor="local_fit"`` both are computed on first use
+        (:meth:`spectrum` does not need them).
+    blend_ : BlendedMaps or None
+        The polynomials at the recorded samples (``predictor="blend"``).
     state_dim_, action_dim_ : int
     dt_ : float
 
@@ -384,6 +410,8 @@ class SampleLyapunov(BaseEstimator):
         transient: int = 0,
         random_state=None,
         checks: str = "full",
+        predictor: str = "local_fit",
+        n_blend: int = 8,
     ) -> None:
         self.n_neighbors = n_neighbors
         self.horizon = horizon
@@ -405,6 +433,8 @@ class SampleLyapunov(BaseEstimator):
         self.transient = transient
         self.random_state = random_state
         self.checks = checks
+        self.predictor = predictor
+        self.n_blend = n_blend
 
     # -- fitting ----------------------------------------------------------------
     def _validate(self) -> None:
@@ -451,7 +481,13 @@ class SampleLyapunov(BaseEstimator):
         # The fits along the data cost as much as the spectra of a landscape and only the
         # along-data products read them: with nothing to report (on_degenerate="ignore")
         # they wait for their first use; otherwise the fit reports degenerate data now.
-        self._along = None if self.on_degenerate == "ignore" else maps.along(dataset)
+        self.blend_ = None
+        if self.predictor == "blend":
+            # The blend's polynomials come with the fits along the data: one pass gives both.
+            self.blend_ = BlendedMaps(maps, dataset, self.n_blend)
+            self._along = self.blend_.along_
+        else:
+            self._along = None if self.on_degenerate == "ignore" else maps.along(dataset)
         return self
 
     @property
@@ -570,7 +606,7 @@ class SampleLyapunov(BaseEstimator):
         check_is_fitted(self, "maps_")
         horizon = self.horizon if horizon is None else positive_int(horizon, "horizon")
         return predictor_spectra(
-            self.maps_,
+            self.maps_ if self.blend_ is None else self.blend_,
             states,
             action,
             horizon,

@@ -1,0 +1,193 @@
+"""The blended predictor: local maps fitted once at the recorded samples, blended at a query.
+
+:class:`LocalLinearMaps` fits a local polynomial at every query, a
+neighbour search over ``k`` (about 40) samples and a least-squares solve per
+state and step. :class:`BlendedMaps` fits that polynomial once at every
+recorded sample (the same fits as along the data, Theiler window included)
+and predicts at a query from the ``n_blend`` nearest fitted samples: each
+one's polynomial evaluated at the query, blended with inverse-square
+distance weights (Shepard interpolation)
+
+``s'(q) = sum_j w_j(q) P_j(q)``, ``w_j ∝ 1 / |z_q - z_j|²``,
+
+and the Jacobian of that blend, exactly, weights' derivative included:
+
+``∂s'/∂s = sum_j w_j ∂P_j/∂s + sum_j (P_j - P_0) ⊗ ∂w_j/∂s``
+
+(``sum_j ∂w_j = 0``, so any reference ``P_0`` gives the same sum). Per state and
+step this costs one small neighbour query and one batched matrix product,
+instead of a fit; on the double pendulum it is as accurate as the local fit
+(``docs/performance.md``, "Spectra from data at arbitrary states").
+"""
+
+from __future__ import annotations
+
+from itertools import combinations_with_replacement
+
+import numpy as np
+
+from lyapest.conventions import wrap_periodic
+from lyapest.dataset import TrajectoryDataset
+from lyapest.discrete_actions import match_actions
+from lyapest.local_maps import LocalLinearMaps
+from lyapest.lstsq import polynomial_features
+from lyapest.neighbours import to_box
+
+__all__ = ["BlendedMaps", "monomial_derivatives"]
+
+
+def monomial_derivatives(n_features: int, order: int, n_state: int):
+    """Where the derivatives of ``psi = [1, monomials(v)]`` come from, as index arrays.
+
+    The derivative of a monomial in one coordinate is a multiple of a lower
+    monomial: ``∂psi_f/∂v_c = multiplicity[c, f] * psi[source[c, f]]``.
+
+    Parameters
+    ----------
+    n_features : int
+        Coordinates ``d`` of ``v``.
+    order : int
+        Degree of the monomials (:func:`~lyapest.lstsq.polynomial_features`,
+        whose order ``psi`` follows after its leading 1).
+    n_state : int
+        Derivatives are taken in the first ``n_state`` coordinates.
+
+    Returns
+    -------
+    source : ndarray of int of shape (n_state, p)
+    multiplicity : ndarray of shape (n_state, p)
+        Zero (and ``source`` 0) where the monomial does not contain ``v_c``.
+    """
+    monomials = [()]
+    for degree in range(1, order + 1):
+        monomials += list(combinations_with_replacement(range(n_features), degree))
+    position = {m: i for i, m in enumerate(monomials)}
+    source = np.zeros((n_state, len(monomials)), dtype=np.intp)
+    multiplicity = np.zeros((n_state, len(monomials)))
+    for c in range(n_state):
+        for f, mono in enumerate(monomials):
+            if c in mono:
+                rest = list(mono)
+                rest.remove(c)
+                source[c, f] = position[tuple(rest)]
+                multiplicity[c, f] = mono.count(c)
+    return source, multiplicity
+
+
+class BlendedMaps:
+    """Successors and Jacobians from the local polynomials fitted at the recorded samples.
+
+    Parameters
+    ----------
+    maps : LocalLinearMaps
+        Fitted; its polynomials at every recorded sample are fitted here once
+        (the cost of one local fit per sample).
+
+    dataset : TrajectoryDataset
+        The dataset ``maps`` was fitted to.
+    n_blend : int, default=8
+        Fitted samples blended at each query.
+
+    Attributes
+    ----------
+    along_ : LocalFit
+        The local fits at every sample of ``dataset``
+        (:meth:`LocalLinearMaps.along`): the fits along the data come with the
+        polynomials at no extra cost.
+    sample_index_ : ndarray of int of shape (N,)
+        Samples whose polynomials are blended (those with a successor).
+    """
+
+    def __init__(self, maps: LocalLinearMaps, dataset: TrajectoryDataset, n_blend: int = 8):
+        if not maps.is_fit_dataset(dataset):
+            raise ValueError("dataset must be the one the local maps were fitted to")
+        self.maps = maps
+        self.sample_index_, self._z, self._search = maps.fitted_samples()
+        if n_blend > self._search.min_group_size:
+            raise ValueError(
+                f"n_blend={n_blend} exceeds the {self._search.min_group_size} fitted samples "
+                "(of the smallest action group); decrease n_blend"
+            )
+        self.n_blend = int(n_blend)
+        # The fits along the data (every sample), their polynomials kept where the
+        # search indexes the sample (those with a successor).
+        self.along_, poly = maps.along(dataset, return_polynomial=True)
+        rows = self.sample_index_
+        n = maps.state_dim_
+        self._poly = poly[rows]
+        self._inv_h = 1.0 / np.maximum(self.along_.radius[rows], np.finfo(float).tiny)
+        self._states = dataset.states[rows]
+        self._degenerate = self.along_.degenerate[rows]
+        self._relative_residual = self.along_.relative_residual[rows]
+        self._radius = self.along_.radius[rows]
+        self._source, self._multiplicity = monomial_derivatives(maps.n_features_, maps.order, n)
+
+    def step(self, x: np.ndarray, u: np.ndarray):
+        """Blended successors and their Jacobians at a batch of queries.
+
+        Parameters
+        ----------
+        x : ndarray of shape (batch, n)
+        u : ndarray of shape (batch, m)
+            Checked actions (:meth:`LocalLinearMaps.query_actions`).
+
+        Returns
+        -------
+        prediction : ndarray of shape (batch, n)
+            Periodic coordinates wrapped.
+        jacobian : ndarray of shape (batch, n, n)
+            ``∂ prediction / ∂ x``.
+        degenerate, relative_residual, radius : ndarray of shape (batch,)
+            Any blended fit degenerate; the weighted mean of their relative
+            residuals; the farthest a sample of their neighbourhoods can lie
+            from the query (distance to the fitted sample plus its
+            neighbourhood radius), in scaled units.
+        """
+        maps = self.maps
+        n, k = maps.state_dim_, self.n_blend
+        box = maps.boxsize_
+        if maps.discrete_actions_:
+            group = match_actions(u, maps.action_values_, "actions")
+            zq = to_box(x, maps.scale_, box)
+        else:
+            group = None
+            zq = to_box(np.hstack([x, u]), maps.scale_, box)
+        dist, rows = self._search.query(zq, k, group)
+        # Offsets from each fitted sample to the query, wrapped on the torus.
+        delta = zq[:, None, :] - self._z[rows]
+        periodic = box > 0
+        delta[..., periodic] -= box[periodic] * np.round(delta[..., periodic] / box[periodic])
+        inv_h = self._inv_h[rows]
+        v = delta * inv_h[..., None]
+        # psi = [1, monomials(v)] and its derivatives in the state coordinates, stacked:
+        # the value and the slopes of every polynomial come from one batched product.
+        basis = np.empty((*rows.shape, 1 + n, self._source.shape[1]))
+        basis[..., 0, 0] = 1.0
+        basis[..., 0, 1:] = polynomial_features(v, maps.order)
+        basis[..., 1:, :] = np.take(basis[..., 0, :], self._source, axis=-1)
+        basis[..., 1:, :] *= self._multiplicity
+        out = basis @ self._poly[rows]  # (b, k, 1 + n, n)
+        values = self._states[rows] + out[:, :, 0, :]  # each map's successor
+        slopes = out[:, :, 1:, :].swapaxes(-1, -2) * (
+            inv_h[..., None, None] / maps.scale_[:n]
+        )  # (b, k, n, n): d s'_i / d s_c
+
+        # Inverse-square weights, relative to the nearest (no overflow at a sample).
+        sq = np.maximum(dist**2, np.finfo(float).tiny)
+        w = sq[:, :1] / sq
+        w /= w.sum(axis=1, keepdims=True)
+        # d w_j / d s = -w_j (g_j - sum_l w_l g_l) / scale, g_j = 2 delta_j / |delta_j|^2.
+        g = 2.0 * delta[..., :n] / sq[..., None]
+        dw = -w[..., None] * (g - np.einsum("bk,bkc->bc", w, g)[:, None, :]) / maps.scale_[:n]
+        rel = values - values[:, :1]
+        if np.any(maps.periods_ > 0):
+            rel = wrap_periodic(rel, maps.periods_)
+        prediction = values[:, 0] + np.einsum("bk,bki->bi", w, rel)
+        jacobian = np.einsum("bk,bkic->bic", w, slopes) + np.einsum("bki,bkc->bic", rel, dw)
+        return (
+            wrap_periodic(prediction, maps.periods_) if np.any(maps.periods_ > 0) else prediction,
+            jacobian,
+            self._degenerate[rows].any(axis=1),
+            np.einsum("bk,bk->b", w, self._relative_residual[rows]),
+            (dist + self._radius[rows]).max(axis=1),
+        )
