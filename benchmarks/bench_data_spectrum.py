@@ -41,16 +41,17 @@ import copy
 import os
 import sys
 import time
-from itertools import combinations_with_replacement
+from functools import partial
 
 import numpy as np
 from scipy.stats import spearmanr
 
-from lyapest import SampleLyapunov, TrajectoryDataset, local_maps, model_spectrum
-from lyapest.datasets import BUILTIN, builtin_names, load_builtin
+from lyapest import SampleLyapunov, TrajectoryDataset, model_spectrum
+from lyapest.datasets import BUILTIN, load_builtin
 from lyapest.landscape import reference_state, resolve_grid
 from lyapest.local_maps import KERNELS, LocalFit, LocalLinearMaps
 from lyapest.lstsq import polynomial_features
+from lyapest.neighbours import to_box
 from lyapest.spectrum import accumulate_log_stretch, suple, to_rate
 
 HORIZON = 10
@@ -66,7 +67,7 @@ class BeforeLocalMaps(LocalLinearMaps):
     neighbourhood (plus one of the linear columns for the condition number).
     """
 
-    def _neighbours(self, zq, episode, time):
+    def _neighbours(self, zq, episode, time, group=None):
         k = self.n_neighbors_
         w = self.theiler_window
         use_theiler = episode is not None and w is not None
@@ -81,9 +82,9 @@ class BeforeLocalMaps(LocalLinearMaps):
         order = np.argsort(excluded, axis=1, kind="stable")[:, :k]
         return np.take_along_axis(dist, order, 1), np.take_along_axis(idx, order, 1)
 
-    def _fit_chunk(self, x, u, episode, time) -> LocalFit:
+    def _fit_chunk(self, x, u, episode, time, polynomial=False) -> LocalFit:
         n, d = self.state_dim_, self.n_features_
-        zq = self._to_tree_coords(np.hstack([x, u]), self.scale_, self.boxsize_)
+        zq = to_box(np.hstack([x, u]), self.scale_, self.boxsize_)
         dist, idx = self._neighbours(zq, episode, time)
         radius = dist[:, -1]
         h = np.maximum(radius, np.finfo(float).tiny)
@@ -149,88 +150,6 @@ def predictor_spectrum(maps: LocalLinearMaps, states, horizon: int, dt: float) -
             x = fit.prediction
 
     return to_rate(accumulate_log_stretch(steps(x)).total, horizon, dt, None)
-
-
-class FittedMaps:
-    """The alternative of issue 13: local maps fitted once, at the recorded samples.
-
-    The fits along the data (:attr:`SampleLyapunov.fit_diagnostics_`), with
-    the full polynomial of each (captured from the solver while they are
-    computed), evaluated at a query from its nearest fitted samples.
-    """
-
-    def __init__(self, est: SampleLyapunov) -> None:
-        captured = []
-        solve = local_maps.centred_lstsq
-
-        def capture(xc, yc, n_linear, ridge):
-            out = solve(xc, yc, n_linear, ridge)
-            captured.append(out[0])
-            return out
-
-        local_maps.centred_lstsq = capture
-        try:
-            self.seconds, self.fit = timed(lambda: est.fit_diagnostics_)
-        finally:
-            local_maps.centred_lstsq = solve
-        self.coef = np.concatenate(captured)  # (N, p - 1, n), radius-normalised regressors
-        self.est, self.maps, self.ds = est, est.maps_, est._dataset
-        self.sample_of_row = np.flatnonzero(self.maps._row_of_sample >= 0)
-        d = self.maps.n_features_
-        self.pairs = np.array(list(combinations_with_replacement(range(d), 2)))
-
-    def spectrum(self, states, horizon: int, k: int = 1, curvature: bool = True):
-        """Jacobian and successor from the ``k`` nearest fitted maps (inverse-square weights).
-
-        ``curvature=False``: each map's linear part, moved to the query to
-        first order; ``True`` (order 2 only): its whole quadratic, evaluated
-        at the query.
-        """
-        maps, fit, ds = self.maps, self.fit, self.ds
-        n, d = maps.state_dim_, maps.n_features_
-        box = maps.boxsize_
-        periodic = box > 0
-        x = np.asarray(states, dtype=float)
-        u = np.zeros((x.shape[0], maps.action_dim_))
-        h = np.maximum(fit.radius, np.finfo(float).tiny)
-        a0, a1 = self.pairs[:, 0], self.pairs[:, 1]
-
-        def steps(x):
-            for _ in range(horizon):
-                zq = maps._to_tree_coords(np.hstack([x, u]), maps.scale_, maps.boxsize_)
-                dist, rows = maps.tree_.query(zq, k=k)
-                dist, rows = dist.reshape(len(x), k), rows.reshape(len(x), k)
-                j = self.sample_of_row[rows]
-                v = zq[:, None, :] - maps._z[rows]
-                v[..., periodic] -= box[periodic] * np.round(v[..., periodic] / box[periodic])
-                v /= h[j][..., None]
-                coef = self.coef[j]  # (batch, k, p - 1, n)
-                grad = coef[..., :d, :]  # d s'_i / d v_c, shape (batch, k, d, n)
-                value = (v[..., None, :] @ coef[..., :d, :])[..., 0, :]
-                if curvature:
-                    quad = coef[..., d:, :]  # d(v_a v_b)/dv_c = delta_ac v_b + delta_bc v_a
-                    dphi = np.zeros((*j.shape, len(a0), d))
-                    f = np.arange(len(a0))
-                    dphi[..., f, a0] += v[..., a1]
-                    dphi[..., f, a1] += v[..., a0]
-                    grad = grad + np.einsum("bkfc,bkfi->bkci", dphi, quad)
-                    phi = v[..., a0] * v[..., a1]
-                    value += (phi[..., None, :] @ quad)[..., 0, :]
-                slopes = grad.swapaxes(-1, -2) / (h[j][..., None, None] * maps.scale_)
-                w = 1.0 / np.maximum(dist, 1e-12) ** 2
-                w /= w.sum(axis=1, keepdims=True)
-                yield np.einsum("bk,bkij->bij", w, slopes[..., :n])
-                # Each map's successor, relative to the nearest one's (wrapped), blended.
-                succ = fit.prediction[j] + value
-                if not curvature:
-                    du = u[:, None, :] - ds.actions[j]
-                    dx = maps._wrap_diff(x[:, None, :] - ds.states[j])
-                    succ = fit.prediction[j] + (slopes[..., :n] @ dx[..., None])[..., 0]
-                    succ += (slopes[..., n:] @ du[..., None])[..., 0]
-                rel = maps._wrap_diff(succ - succ[:, :1])
-                x = maps._wrap_state(succ[:, 0] + np.einsum("bk,bki->bi", w, rel))
-
-        return to_rate(accumulate_log_stretch(steps(x)).total, horizon, ds.dt, None)
 
 
 #: The clock of every timing: this process's CPU time by default (``--clock wall``
@@ -299,20 +218,73 @@ def online_buffer_costs(ds: TrajectoryDataset) -> None:
     print(f"relabel {t_relabel:.2f} s")
 
 
-def accuracy_of_variants(fitted: FittedMaps, pick, model, n: int) -> None:
-    est = fitted.est
-    variants = [
-        ("local fit per query (kept)", lambda: est.spectrum(pick)),
-        ("nearest map, linear", lambda: fitted.spectrum(pick, HORIZON, 1, curvature=False)),
-        ("nearest map, quadratic", lambda: fitted.spectrum(pick, HORIZON, 1)),
-        ("8 nearest maps, quadratic", lambda: fitted.spectrum(pick, HORIZON, 8)),
-    ]
-    for label, fn in variants:
-        t, s = timed(fn)
+def accuracy_of_predictors(train, pick, model, params) -> None:
+    """Speed and SuPLE against the model of the local fit and of the blend (n_blend 4, 8, 16)."""
+    n = len(pick)
+    t_fit, local = timed(lambda: SampleLyapunov(**params).fit(train))
+    t_blend_fit, blend = timed(lambda: SampleLyapunov(predictor="blend", **params).fit(train))
+    print(
+        f"   fit: local fit {t_fit:.1f} s, blend {t_blend_fit:.1f} s (polynomials at the ", end=""
+    )
+    print(f"{train.n_samples} recorded samples)")
+    variants = [("local fit per query", local, None)]
+    variants += [(f"blend of {k} fitted maps", blend, k) for k in (4, 8, 16)]
+    for label, est, k in variants:
+        if k is not None:
+            est.set_params(n_blend=k)
+            est.blend_.n_blend = k  # the same fitted polynomials, blended over k
+        t, s = timed(lambda est=est: est.spectrum(pick))
         rho = spearmanr(suple(s), model).statistic
         mae = np.mean(np.abs(suple(s) - model))
-        print(f"  {label:27s} {1e6 * t / n:6.0f} us/state  SuPLE Spearman {rho:.4f}  ", end="")
+        print(f"  {label:25s} {1e6 * t / n:6.0f} us/state  SuPLE Spearman {rho:.4f}  ", end="")
         print(f"mean |error| {mae:.3f} 1/s")
+
+
+def report_accuracy() -> None:
+    """Held-out SuPLE Spearman of every committed compare report, local fit against blend.
+
+    The reports' own split, held-out draw and coverage test (``lyapest compare``,
+    seed 0), so the local fit reproduces each report's committed value.
+    """
+    import json
+    from pathlib import Path
+
+    from sklearn.base import clone
+
+    from lyapest.compare import Coverage
+    from lyapest.compare.comparison import _TEST_FRACTION, _split
+    from lyapest.compare.metrics import error_metrics
+    from lyapest.conventions import seconds_to_steps
+    from lyapest.estimator import ModelEstimator
+
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "docs" / "examples"))
+    for folder in sorted((root / "docs" / "reports").iterdir()):
+        name = folder.name
+        if name == "acrobot-v1":
+            from acrobot_v1 import acrobot_system
+
+            system, data = acrobot_system(), TrajectoryDataset.load(folder / "acrobot-v1-20k.npz")
+        else:
+            system, data = BUILTIN[name].recipe.make_system(), load_builtin(name)
+        committed = json.loads((folder / "metrics.json").read_text())["suple_spearman"]
+        horizon = seconds_to_steps(1.0, system.dt)
+        rng = np.random.default_rng(0)
+        train, test = _split(data, _TEST_FRACTION, rng)
+        base = SampleLyapunov(horizon=horizon, on_degenerate="ignore")
+        local = clone(base).fit(train)
+        coverage = Coverage(train, local.maps_.n_neighbors_, 0.95)
+        pick = rng.choice(test.n_samples, size=min(2000, test.n_samples), replace=False)
+        states = test.states[np.sort(pick)]
+        covered = coverage.covered(states)
+        model = ModelEstimator(system).fit(data).spectrum(states, horizon=horizon)[covered]
+        row = [f"{name:24s} committed {committed:.5f}"]
+        blend = clone(base).set_params(predictor="blend").fit(train)
+        for label, est in (("local fit", local), ("blend", blend)):
+            t, s = timed(partial(est.spectrum, states))
+            rho = error_metrics(s[covered], model)["suple_spearman"]
+            row.append(f"{label} {rho:.5f} ({1e6 * t / len(states):4.0f} us/state)")
+        print("  ".join(row), flush=True)
 
 
 def main(argv=None):
@@ -320,7 +292,9 @@ def main(argv=None):
     parser.add_argument("--states", type=int, default=1000, help="states for sections 1-2")
     parser.add_argument("--online-slice", type=int, default=1000, help="grid states, section 3")
     parser.add_argument("--held-out", type=int, default=1000, help="states, section 4")
-    parser.add_argument("--accuracy-states", type=int, default=500, help="per dataset, section 5")
+    parser.add_argument(
+        "--reports", action="store_true", help="section 5: every compare report (minutes)"
+    )
     parser.add_argument("--clock", choices=tuple(CLOCK), default="cpu")
     args = parser.parse_args(argv)
     global _clock
@@ -336,30 +310,45 @@ def main(argv=None):
     system = BUILTIN[name].recipe.make_system()
     params = {"horizon": HORIZON, "on_degenerate": "ignore"}
     t_fit, est = timed(lambda: SampleLyapunov(**params).fit(ds))
+    t_blend_fit, blend = timed(lambda: SampleLyapunov(predictor="blend", **params).fit(ds))
     old = before_maps(est.maps_)
     print(f"== {name}: {ds.n_transitions} transitions, dt = {ds.dt} s, horizon {HORIZON} steps")
-    print(f"fit (local maps of order {est.order_}, k = {est.maps_.n_neighbors_}): {t_fit:.2f} s")
+    print(
+        f"fit (local maps of order {est.order_}, k = {est.maps_.n_neighbors_}): {t_fit:.2f} s; ",
+        end="",
+    )
+    print(f"with predictor='blend' (polynomials at every sample): {t_blend_fit:.2f} s")
 
     # -- 1. per-state cost -------------------------------------------------------------
     n = args.states
     states = grid_sample(system, LANDSCAPE_POINTS, n, seed=0)
     t_before, s_before = timed(lambda: predictor_spectrum(old, states, HORIZON, ds.dt))
-    t_after, s_after = timed(lambda: est.spectrum(states))
+    t_local, s_local = timed(lambda: est.spectrum(states))
+    t_blend, s_blend = timed(lambda: blend.spectrum(states))
     t_model, _ = timed(lambda: model_spectrum(system, states, HORIZON))
-    diff = np.abs(s_after - s_before).max()
     print(f"\n== 1. spectrum() at {n} states of the 31^4 grid ({load()})")
-    print(f"before (periodic tree + SVD per fit): {1e6 * t_before / n:8.0f} us/state")
-    print(f"after  (ghost tree + QR):             {1e6 * t_after / n:8.0f} us/state")
-    print(f"model_spectrum:                       {1e6 * t_model / n:8.0f} us/state")
-    print(f"speed-up after/before: {t_before / t_after:.2f}x   (issue target >= 30x, <= 100 us)")
-    print(f"largest |spectrum after - before|: {diff:.2e} 1/s")
+    print(f"before issue 13 (periodic tree + SVD per fit): {1e6 * t_before / n:8.0f} us/state")
+    print(f"local fit (ghost tree + QR), the default:      {1e6 * t_local / n:8.0f} us/state")
+    print(f"blend (predictor='blend'):                     {1e6 * t_blend / n:8.0f} us/state")
+    print(f"model_spectrum:                                {1e6 * t_model / n:8.0f} us/state")
+    print(f"speed-up blend/before: {t_before / t_blend:.2f}x, blend/local fit: ", end="")
+    print(f"{t_local / t_blend:.2f}x   (issue target >= 30x, <= 100 us)")
+    print(f"largest |local fit - before|: {np.abs(s_local - s_before).max():.2e} 1/s")
 
     # -- 2. the 31^4 landscape ---------------------------------------------------------
     total = LANDSCAPE_POINTS**4
     print(f"\n== 2. 31^4 = {total} states, 1-s landscape, extrapolated from section 1's states")
-    for label, t in (("data before", t_before), ("data after", t_after), ("model", t_model)):
-        print(f"{label:12s} {t / n * total / 60:7.1f} min on one core")
-    print(f"data after / model: {t_after / t_model:.2f}   (issue target <= 2)")
+    rows = (("data before", t_before), ("data local fit", t_local), ("data blend", t_blend))
+    for label, t in (*rows, ("model", t_model)):
+        print(f"{label:15s} {t / n * total / 60:7.1f} min on one core")
+    print(f"(+ the blend's fit, once: {t_blend_fit:.1f} s)")
+    print(
+        f"data / model: local fit {t_local / t_model:.2f}, blend {t_blend / t_model:.2f}", end=""
+    )
+    print(
+        f", blend with its fit {(t_blend * total / n + t_blend_fit) / (t_model * total / n):.2f}"
+    )
+    print("   (issue target <= 2)")
 
     # -- 3. online refit ------------------------------------------------------------------
     online = ONLINE_POINTS**4
@@ -369,43 +358,37 @@ def main(argv=None):
     t_along_old, _ = timed(lambda: old.local_fit(ds.states[rows], ds.actions[rows], report=False))
     t_old_grid, _ = timed(lambda: predictor_spectrum(old, grid_states, HORIZON, ds.dt))
     t_fit_old = t_fit + t_along_old * ds.n_samples / m
-    t_new_grid, _ = timed(lambda: est.spectrum(grid_states))
-    before = t_fit_old + t_old_grid * online / m
-    after = t_fit + t_new_grid * online / m
+    t_local_grid, _ = timed(lambda: est.spectrum(grid_states))
+    t_blend_grid, _ = timed(lambda: blend.spectrum(grid_states))
     print(f"\n== 3. online refit, {ds.n_transitions} transitions, 15^4 = {online} grid states")
-    print(f"   (grid and along-data fits timed on {m} states each, extrapolated; {load()})")
-    print(f"before: fit {t_fit_old:6.1f} s (maps at every sample) + landscape ", end="")
-    print(f"{t_old_grid * online / m:6.1f} s = {before:6.1f} s")
-    print(f"after:  fit {t_fit:6.1f} s (tree only)            + landscape ", end="")
-    print(f"{t_new_grid * online / m:6.1f} s = {after:6.1f} s   -> {before / after:.2f}x")
+    print(f"   (grid timed on {m} states, extrapolated; {load()})")
+    costs = {
+        "before": (t_fit_old, t_old_grid, "maps at every sample"),
+        "local fit": (t_fit, t_local_grid, "tree only"),
+        "blend": (t_blend_fit, t_blend_grid, "polynomials at every sample"),
+    }
+    before = t_fit_old + t_old_grid * online / m
+    for label, (fit_s, grid_s, what) in costs.items():
+        total_s = fit_s + grid_s * online / m
+        print(f"{label:10s} fit {fit_s:6.1f} s ({what:27s}) + landscape ", end="")
+        print(f"{grid_s * online / m:6.1f} s = {total_s:6.1f} s   -> {before / total_s:.2f}x")
 
     online_buffer_costs(ds)
 
-    # -- 4. maps fitted once at the recorded samples ------------------------------------
-    print("\n== 4. local fit per query against maps fitted once, on 80% of the episodes;")
+    # -- 4. accuracy at held-out states -------------------------------------------------
+    print("\n== 4. local fit per query against the blend, fitted on 80% of the episodes;")
     print(f"   SuPLE at {args.held_out} held-out recorded states against the model")
     for data_name in ("double_pendulum-random", "double_pendulum-rest"):
         train, held = split_episodes(load_builtin(data_name), 0.2)
         pick = held[np.random.default_rng(2).choice(len(held), args.held_out, replace=False)]
-        fitted = FittedMaps(SampleLyapunov(**params).fit(train))
         model = suple(model_spectrum(system, pick, HORIZON))
-        print(f"{data_name} ({load()}); maps at the {train.n_samples} recorded samples ", end="")
-        print(f"fitted once in {fitted.seconds:.1f} s")
-        accuracy_of_variants(fitted, pick, model, args.held_out)
+        print(f"{data_name} ({load()})")
+        accuracy_of_predictors(train, pick, model, params)
 
-    # -- 5. accuracy on every committed dataset --------------------------------------------
-    print(f"\n== 5. SuPLE after - before, {args.accuracy_states} recorded states per dataset")
-    for other in builtin_names():
-        data = load_builtin(other)
-        e = SampleLyapunov(**params).fit(data)
-        q = data.states[np.linspace(0, data.n_samples - 1, args.accuracy_states).astype(int)]
-        a = suple(e.spectrum(q))
-        b = suple(predictor_spectrum(before_maps(e.maps_), q, HORIZON, data.dt))
-        rho = spearmanr(a, b).statistic
-        print(
-            f"{other:24s} max |dSuPLE| {np.abs(a - b).max():.2e}  Spearman(after, before) ", end=""
-        )
-        print(f"{rho:.6f}")
+    # -- 5. every compare report -----------------------------------------------------------
+    if args.reports:
+        print("\n== 5. held-out SuPLE Spearman of every compare report (covered states, 1 s)")
+        report_accuracy()
     print(f"\n{load()}")
 
 

@@ -1,0 +1,164 @@
+"""The blended predictor (SampleLyapunov(predictor="blend"), lyapest.blend.BlendedMaps)."""
+
+import numpy as np
+import pytest
+from scipy.stats import spearmanr
+from sklearn.base import clone
+
+from lyapest import SampleLyapunov, TrajectoryDataset, model_spectrum, record, suple, systems
+from lyapest.blend import BlendedMaps, monomial_derivatives
+from lyapest.lstsq import polynomial_features
+
+
+def _random_starts(rng, count, omega=6.0):
+    return np.column_stack([rng.uniform(-np.pi, np.pi, count), rng.uniform(-omega, omega, count)])
+
+
+@pytest.fixture(scope="module")
+def pendulum_case():
+    """Torque-driven pendulum (cubic local maps in (theta, omega, u)), fit and held-out states."""
+    pend = systems.get("pendulum")
+    rng = np.random.default_rng(0)
+    ds = record(pend, _random_starts(rng, 100), 100, action_scale=1.0, seed=1)
+    held_out = record(pend, _random_starts(rng, 50), 99, seed=2)
+    states = held_out.states[rng.choice(held_out.n_samples, 500, replace=False)]
+    return pend, ds, states
+
+
+@pytest.fixture(scope="module")
+def pendulum_blend(pendulum_case):
+    _, ds, _ = pendulum_case
+    return SampleLyapunov(horizon=50, predictor="blend").fit(ds)
+
+
+def test_monomial_derivatives_match_the_features():
+    rng = np.random.default_rng(0)
+    for d, order, n in ((3, 3, 2), (5, 2, 4), (2, 1, 2)):
+        source, mult = monomial_derivatives(d, order, n)
+        v = rng.normal(size=(6, d))
+
+        def psi(v, order=order):
+            return np.concatenate([np.ones((len(v), 1)), polynomial_features(v, order)], axis=1)
+
+        for c in range(n):
+            e = np.zeros(d)
+            e[c] = 1e-6
+            numeric = (psi(v + e) - psi(v - e)) / 2e-6
+            np.testing.assert_allclose(mult[c] * psi(v)[:, source[c]], numeric, atol=1e-8)
+
+
+def test_linear_map_is_predicted_exactly():
+    # Every local fit of a linear map is exact, so is every blend of them: the
+    # truncated spectra are the model's to rounding.
+    a = np.array([[0.9, 0.3], [-0.2, 0.6]])
+    sys = systems.LinearMap(A=a, B=[[0.0], [1.0]], dt=0.5)
+    ds = record(sys, np.random.default_rng(0).normal(size=(150, 2)), 15, seed=1)
+    est = SampleLyapunov(horizon=5, order=2, predictor="blend").fit(ds)
+    states = np.random.default_rng(2).normal(size=(20, 2)) * 0.5
+    np.testing.assert_allclose(est.spectrum(states), model_spectrum(sys, states, 5), atol=1e-9)
+
+
+@pytest.mark.parametrize("where", ["inside", "seam"])
+def test_jacobian_is_the_derivative_of_the_blended_prediction(pendulum_blend, where):
+    blend = pendulum_blend.blend_
+    rng = np.random.default_rng(5)
+    theta = rng.uniform(-3, 3, 30) if where == "inside" else np.pi - rng.uniform(0, 0.03, 30)
+    x = np.column_stack([theta, rng.uniform(-4, 4, 30)])
+    u = np.zeros((30, 1))
+    _, jac, *_ = blend.step(x, u)
+    h = 1e-6
+    for c in range(2):
+        e = np.zeros(2)
+        e[c] = h
+        plus, minus = blend.step(x + e, u)[0], blend.step(x - e, u)[0]
+        diff = plus - minus
+        diff[:, 0] -= 2 * np.pi * np.round(diff[:, 0] / (2 * np.pi))  # across the seam
+        # Central differences of a smooth function: error O(h^2) plus rounding ~1e-10 / h.
+        np.testing.assert_allclose(jac[:, :, c], diff / (2 * h), atol=2e-6)
+
+
+def test_pendulum_suple_agrees_with_the_model_as_the_local_fit_does(pendulum_case, pendulum_blend):
+    pend, ds, states = pendulum_case
+    model = suple(model_spectrum(pend, states, 50))
+    blend = suple(pendulum_blend.spectrum(states))
+    local = suple(SampleLyapunov(horizon=50).fit(ds).spectrum(states))
+    rho_blend = spearmanr(blend, model).statistic
+    rho_local = spearmanr(local, model).statistic
+    # Measured: Spearman 0.999976 (blend) and 0.999978 (local fit); mean |error|
+    # 7.0e-4 and 7.9e-4 1/s (SuPLE itself spans 0 to about 3 1/s).
+    assert rho_blend >= 0.9995
+    assert abs(rho_blend - rho_local) <= 0.005  # the compare reports' criterion
+    assert np.mean(np.abs(blend - model)) <= 1e-3
+
+
+def test_discrete_actions_blend_within_their_action_value():
+    system = systems.get("double_pendulum", dt=0.2, substeps=1)
+    rng = np.random.default_rng(0)
+    n_ep, n_steps = 80, 150
+    x = rng.uniform(-1, 1, size=(n_ep, 4)) * [np.pi, 4.0, np.pi, 8.0]
+    states = np.empty((n_steps + 1, n_ep, 4))
+    actions = rng.choice([-1.0, 0.0, 1.0], size=(n_steps + 1, n_ep, 1))
+    for k in range(n_steps + 1):
+        states[k] = x
+        x = system.step(x, actions[k])
+    ds = TrajectoryDataset(
+        states.transpose(1, 0, 2).reshape(-1, 4),
+        actions.transpose(1, 0, 2).reshape(-1, 1),
+        dt=system.dt,
+        episode_ids=np.repeat(np.arange(n_ep), n_steps + 1),
+        periods=system.periods,
+    )
+    base = SampleLyapunov(horizon=5, on_degenerate="ignore")
+    local = clone(base).fit(ds)
+    blend = clone(base).set_params(predictor="blend").fit(ds)
+    assert blend.maps_.discrete_actions_
+    held = ds.states[rng.choice(ds.n_samples, 300, replace=False)] + 0.01
+    model = suple(model_spectrum(system, held, 5, action=np.zeros(1)))
+    rho_local = spearmanr(suple(local.spectrum(held)), model).statistic
+    rho_blend = spearmanr(suple(blend.spectrum(held)), model).statistic
+    # Measured: local fit 0.967, blend 0.974.
+    assert rho_local >= 0.95
+    assert rho_blend >= rho_local - 0.005
+    with pytest.raises(ValueError, match="action"):
+        blend.spectrum(held[:2], action=[0.5])
+
+
+def test_the_fits_along_the_data_are_the_local_fits(pendulum_case, pendulum_blend):
+    _, ds, _ = pendulum_case
+    local = SampleLyapunov(horizon=50, on_degenerate="ignore").fit(ds)
+    np.testing.assert_array_equal(pendulum_blend.jacobians_, local.jacobians_)
+    np.testing.assert_array_equal(
+        pendulum_blend.spectra_along().spectra, local.spectra_along().spectra
+    )
+    assert local.blend_ is None and isinstance(pendulum_blend.blend_, BlendedMaps)
+
+
+def test_diagnostics_and_path(pendulum_case, pendulum_blend):
+    _, _, states = pendulum_case
+    spectra, diag = pendulum_blend.spectrum(states[:10], return_diagnostics=True)
+    assert spectra.shape == (10, 2) and diag.path.shape == (10, 50, 2)
+    np.testing.assert_array_equal(diag.path[:, 0], states[:10])
+    assert np.all(diag.radius > 0) and np.all(np.isfinite(diag.relative_residual))
+    far, diag_far = pendulum_blend.spectrum([[0.0, 60.0]], return_diagnostics=True)
+    assert diag_far.radius[0] > 5 * np.median(diag.radius)  # a start far outside the data
+
+
+@pytest.mark.parametrize(
+    ("params", "match"),
+    [
+        ({"predictor": "nearest"}, r"predictor='nearest' must be one of \['local_fit', 'blend'\]"),
+        ({"n_blend": 0}, "n_blend=0 must be a whole number >= 1"),
+        ({"n_blend": 2.5}, "n_blend=2.5 must be a whole number"),
+    ],
+)
+def test_parameter_errors(pendulum_case, params, match):
+    _, ds, _ = pendulum_case
+    with pytest.raises(ValueError, match=match):
+        SampleLyapunov(**params).fit(ds)
+
+
+def test_more_blended_maps_than_samples_is_refused():
+    sys = systems.LinearMap(A=[[0.5, 0.0], [0.0, 0.8]], dt=1.0)
+    ds = record(sys, np.random.default_rng(0).normal(size=(3, 2)), 10, seed=0)
+    with pytest.raises(ValueError, match="n_blend=40 exceeds the 30 fitted samples"):
+        SampleLyapunov(n_neighbors=12, order=1, predictor="blend", n_blend=40).fit(ds)
