@@ -218,11 +218,18 @@ def online_buffer_costs(ds: TrajectoryDataset) -> None:
     print(f"relabel {t_relabel:.2f} s")
 
 
+def fit_blend(data: TrajectoryDataset, params) -> SampleLyapunov:
+    """``SampleLyapunov(predictor="blend")`` with its polynomials computed (not left lazy)."""
+    est = SampleLyapunov(predictor="blend", **params).fit(data)
+    assert est.blend_ is not None
+    return est
+
+
 def accuracy_of_predictors(train, pick, model, params) -> None:
     """Speed and SuPLE against the model of the local fit and of the blend (n_blend 4, 8, 16)."""
     n = len(pick)
     t_fit, local = timed(lambda: SampleLyapunov(**params).fit(train))
-    t_blend_fit, blend = timed(lambda: SampleLyapunov(predictor="blend", **params).fit(train))
+    t_blend_fit, blend = timed(lambda: fit_blend(train, params))
     print(
         f"   fit: local fit {t_fit:.1f} s, blend {t_blend_fit:.1f} s (polynomials at the ", end=""
     )
@@ -310,7 +317,7 @@ def main(argv=None):
     system = BUILTIN[name].recipe.make_system()
     params = {"horizon": HORIZON, "on_degenerate": "ignore"}
     t_fit, est = timed(lambda: SampleLyapunov(**params).fit(ds))
-    t_blend_fit, blend = timed(lambda: SampleLyapunov(predictor="blend", **params).fit(ds))
+    t_blend_fit, blend = timed(lambda: fit_blend(ds, params))
     old = before_maps(est.maps_)
     print(f"== {name}: {ds.n_transitions} transitions, dt = {ds.dt} s, horizon {HORIZON} steps")
     print(
@@ -358,8 +365,8 @@ def main(argv=None):
     t_along_old, _ = timed(lambda: old.local_fit(ds.states[rows], ds.actions[rows], report=False))
     t_old_grid, _ = timed(lambda: predictor_spectrum(old, grid_states, HORIZON, ds.dt))
     t_fit_old = t_fit + t_along_old * ds.n_samples / m
-    t_local_grid, _ = timed(lambda: est.spectrum(grid_states))
-    t_blend_grid, _ = timed(lambda: blend.spectrum(grid_states))
+    t_local_grid, s_local_grid = timed(lambda: est.spectrum(grid_states))
+    t_blend_grid, s_blend_grid = timed(lambda: blend.spectrum(grid_states))
     print(f"\n== 3. online refit, {ds.n_transitions} transitions, 15^4 = {online} grid states")
     print(f"   (grid timed on {m} states, extrapolated; {load()})")
     costs = {
@@ -372,6 +379,15 @@ def main(argv=None):
         total_s = fit_s + grid_s * online / m
         print(f"{label:10s} fit {fit_s:6.1f} s ({what:27s}) + landscape ", end="")
         print(f"{grid_s * online / m:6.1f} s = {total_s:6.1f} s   -> {before / total_s:.2f}x")
+
+    rho = spearmanr(suple(s_blend_grid), suple(s_local_grid)).statistic
+    model_grid = suple(model_spectrum(system, grid_states, HORIZON))
+    rho_local = spearmanr(suple(s_local_grid), model_grid).statistic
+    rho_blend = spearmanr(suple(s_blend_grid), model_grid).statistic
+    print(
+        f"the reward on those grid states: SuPLE Spearman blend vs local fit {rho:.4f}; ", end=""
+    )
+    print(f"against the model: local fit {rho_local:.4f}, blend {rho_blend:.4f}")
 
     online_buffer_costs(ds)
 

@@ -101,13 +101,9 @@ class BlendedMaps:
     def __init__(self, maps: LocalLinearMaps, dataset: TrajectoryDataset, n_blend: int = 8):
         if not maps.is_fit_dataset(dataset):
             raise ValueError("dataset must be the one the local maps were fitted to")
+        self.check_n_blend(maps, n_blend)
         self.maps = maps
         self.sample_index_, self._z, self._search = maps.fitted_samples()
-        if n_blend > self._search.min_group_size:
-            raise ValueError(
-                f"n_blend={n_blend} exceeds the {self._search.min_group_size} fitted samples "
-                "(of the smallest action group); decrease n_blend"
-            )
         self.n_blend = int(n_blend)
         # The fits along the data (every sample), their polynomials kept where the
         # search indexes the sample (those with a successor).
@@ -121,6 +117,28 @@ class BlendedMaps:
         self._relative_residual = self.along_.relative_residual[rows]
         self._radius = self.along_.radius[rows]
         self._source, self._multiplicity = monomial_derivatives(maps.n_features_, maps.order, n)
+
+    @staticmethod
+    def check_n_blend(maps: LocalLinearMaps, n_blend: int) -> None:
+        """Refuse more blended maps than the smallest group of fitted samples holds.
+
+        Parameters
+        ----------
+        maps : LocalLinearMaps
+            Fitted.
+        n_blend : int
+
+        Raises
+        ------
+        ValueError
+            Naming the count and the fix.
+        """
+        smallest = maps.fitted_samples()[2].min_group_size
+        if n_blend > smallest:
+            raise ValueError(
+                f"n_blend={n_blend} exceeds the {smallest} fitted samples (of the smallest "
+                "action group); decrease n_blend"
+            )
 
     def step(self, x: np.ndarray, u: np.ndarray):
         """Blended successors and their Jacobians at a batch of queries.

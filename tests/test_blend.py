@@ -162,3 +162,15 @@ def test_more_blended_maps_than_samples_is_refused():
     ds = record(sys, np.random.default_rng(0).normal(size=(3, 2)), 10, seed=0)
     with pytest.raises(ValueError, match="n_blend=40 exceeds the 30 fitted samples"):
         SampleLyapunov(n_neighbors=12, order=1, predictor="blend", n_blend=40).fit(ds)
+
+
+def test_lazy_polynomials_are_computed_once_and_travel_with_a_pickle(pendulum_case):
+    import pickle
+
+    _, ds, states = pendulum_case
+    eager = SampleLyapunov(horizon=10, predictor="blend", on_degenerate="warn").fit(ds)
+    lazy = SampleLyapunov(horizon=10, predictor="blend", on_degenerate="ignore").fit(ds)
+    assert lazy._blend is None and eager._blend is not None
+    copy = pickle.loads(pickle.dumps(lazy))  # a process pool's worker gets the polynomials
+    assert lazy._blend is not None and copy._blend is not None
+    np.testing.assert_array_equal(copy.spectrum(states[:20]), eager.spectrum(states[:20]))

@@ -192,6 +192,14 @@ def _add_landscape(subparsers) -> None:
     )
     _add_fit_check_arguments(parser)  # only with --dataset
     parser.add_argument(
+        "--predictor",
+        choices=("local_fit", "blend"),
+        default="local_fit",
+        help="with --dataset: a local fit at every state and step (local_fit, default), or "
+        "the local maps fitted once at the recorded samples and blended at each state "
+        "(blend: several times faster on large grids, about as accurate; docs/performance.md)",
+    )
+    parser.add_argument(
         "--chunk-size",
         type=_positive_int,
         default=None,
@@ -283,7 +291,11 @@ def _run_landscape(args: argparse.Namespace) -> int:
     else:
         # Grid states far from the data give degenerate fits by design: counted, not warned.
         estimator = SampleLyapunov(
-            horizon=horizon, base=args.base, on_degenerate="ignore", **_fit_check_params(args)
+            horizon=horizon,
+            base=args.base,
+            on_degenerate="ignore",
+            predictor=args.predictor,
+            **_fit_check_params(args),
         )
         options["spectra"] = estimator.fit(dataset)
 
