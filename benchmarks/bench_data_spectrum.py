@@ -286,7 +286,7 @@ def report_accuracy() -> None:
         covered = coverage.covered(states)
         model = ModelEstimator(system).fit(data).spectrum(states, horizon=horizon)[covered]
         row = [f"{name:24s} committed {committed:.5f}"]
-        blend = clone(base).set_params(predictor="blend").fit(train)
+        blend = fit_blend(train, base.get_params())
         for label, est in (("local fit", local), ("blend", blend)):
             t, s = timed(partial(est.spectrum, states))
             rho = error_metrics(s[covered], model)["suple_spearman"]

@@ -365,7 +365,11 @@ class OnlineLandscapeReward(Reward):
         Default the task's ``online_grid`` points per varied coordinate
         (:mod:`rl.tasks`; 21 for a system without a task).
     estimator_params : mapping, optional
-        Parameters of :class:`lyapest.SampleLyapunov`.
+        Parameters of :class:`lyapest.SampleLyapunov`; ``predictor`` defaults
+        to ``"blend"`` here (local maps fitted once at the buffer's samples and
+        blended at the grid states: on the double pendulum a refit costs
+        about a third of the local fit's at the same SuPLE accuracy;
+        ``{"predictor": "local_fit"}`` restores the per-state local fit).
     method : str, default="linear"
         Interpolation method.
     base : float, optional
@@ -419,7 +423,9 @@ class OnlineLandscapeReward(Reward):
         self.horizon = _horizon_steps(system, horizon_seconds)
         self.grid = tasks.grids(system)[1] if grid is None else grid
         grid_box(system, self.grid)  # a bad grid fails here, not at the first refit
-        self.estimator_params = dict(estimator_params or {})
+        # The blended predictor: a refit's landscape at a third of the local fit's cost
+        # and the same accuracy (docs/performance.md, issue 13).
+        self.estimator_params = {"predictor": "blend", **dict(estimator_params or {})}
         self.method = method
         self.current: LandscapeReward | None = None
         self.n_fits = 0

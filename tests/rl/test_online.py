@@ -1,6 +1,7 @@
 import gymnasium as gym
 import numpy as np
 import pytest
+from scipy.stats import spearmanr
 
 pytest.importorskip("stable_baselines3")
 
@@ -9,6 +10,7 @@ from stable_baselines3.common.buffers import ReplayBuffer  # noqa: E402
 from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
 from lyapest import record  # noqa: E402
+from lyapest.compare import Coverage  # noqa: E402
 from rl import tasks  # noqa: E402
 from rl.lyapunov_rewards import LandscapeReward, OnlineLandscapeReward  # noqa: E402
 from rl.online import OnlineRefit, relabel, replay_dataset, states_from_observations  # noqa: E402
@@ -147,9 +149,19 @@ def test_online_reward_is_zero_until_fitted_then_matches_the_dataset_source(tmp_
     assert float(online(np.zeros(2))) == 0.0
     data = record(system, np.zeros((4, 2)), 200, action_scale=1.25, seed=1)
     online.refit(data)
-    direct = LandscapeReward.from_dataset(system, data, grid=21, cache_dir=tmp_path)
-    states = np.random.default_rng(0).uniform(-4, 4, size=(50, 2))
+    blend = {"predictor": "blend"}  # the online reward's default predictor
+    direct = LandscapeReward.from_dataset(
+        system, data, grid=21, cache_dir=tmp_path, estimator_params=blend
+    )
+    states = np.random.default_rng(0).uniform(-4, 4, size=(2000, 2))
     np.testing.assert_allclose(online(states), direct(states))
+    # The same reward as the local fit's where the data are: over the 362 covered
+    # states the two rank alike (measured Spearman 0.99999; 0.9995 against the model,
+    # both). Outside, both extrapolate (against the model 0.966 blend, 0.902 local fit).
+    local = LandscapeReward.from_dataset(system, data, grid=21, cache_dir=tmp_path)
+    covered = Coverage(data, online.current.estimator.maps_.n_neighbors_).covered(states)
+    assert covered.sum() > 300
+    assert spearmanr(online(states)[covered], local(states)[covered]).statistic >= 0.9999
     assert online.n_fits == 1 and online.n_transitions == data.n_transitions
     assert "n_fits=1" in repr(online)
 
