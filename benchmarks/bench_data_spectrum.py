@@ -240,6 +240,8 @@ def accuracy_of_predictors(train, pick, model, params) -> None:
         if k is not None:
             est.set_params(n_blend=k)
             est.blend_.n_blend = k  # the same fitted polynomials, blended over k
+        if k is not None:
+            est.spectrum(pick)  # fit the polynomials these paths use: time the blend itself
         t, s = timed(lambda est=est: est.spectrum(pick))
         rho = spearmanr(suple(s), model).statistic
         mae = np.mean(np.abs(suple(s) - model))
@@ -290,7 +292,7 @@ def report_accuracy() -> None:
         for label, est in (("local fit", local), ("blend", blend)):
             t, s = timed(partial(est.spectrum, states))
             rho = error_metrics(s[covered], model)["suple_spearman"]
-            row.append(f"{label} {rho:.5f} ({1e6 * t / len(states):4.0f} us/state)")
+            row.append(f"{label} {rho:.5f} ({1e6 * t / len(states):4.0f} us/state, first call)")
         print("  ".join(row), flush=True)
 
 
@@ -319,43 +321,50 @@ def main(argv=None):
     t_fit, est = timed(lambda: SampleLyapunov(**params).fit(ds))
     t_blend_fit, blend = timed(lambda: fit_blend(ds, params))
     old = before_maps(est.maps_)
+    n_rows = blend.blend_.sample_index_.size
     print(f"== {name}: {ds.n_transitions} transitions, dt = {ds.dt} s, horizon {HORIZON} steps")
     print(
         f"fit (local maps of order {est.order_}, k = {est.maps_.n_neighbors_}): {t_fit:.2f} s; ",
         end="",
     )
-    print(f"with predictor='blend' (polynomials at every sample): {t_blend_fit:.2f} s")
+    print(f"predictor='blend': {t_blend_fit:.2f} s (its polynomials are fitted when first used)")
 
     # -- 1. per-state cost -------------------------------------------------------------
     n = args.states
     states = grid_sample(system, LANDSCAPE_POINTS, n, seed=0)
     t_before, s_before = timed(lambda: predictor_spectrum(old, states, HORIZON, ds.dt))
     t_local, s_local = timed(lambda: est.spectrum(states))
-    t_blend, s_blend = timed(lambda: blend.spectrum(states))
+    t_cold, s_blend = timed(lambda: blend.spectrum(states))
+    n_used = blend.blend_.n_fitted_
+    t_blend, _ = timed(lambda: blend.spectrum(states))
     t_model, _ = timed(lambda: model_spectrum(system, states, HORIZON))
+    per_poly = max(t_cold - t_blend, 0.0) / max(n_used, 1)  # one polynomial's fit
+    t_all_polys = per_poly * n_rows
     print(f"\n== 1. spectrum() at {n} states of the 31^4 grid ({load()})")
     print(f"before issue 13 (periodic tree + SVD per fit): {1e6 * t_before / n:8.0f} us/state")
     print(f"local fit (ghost tree + QR), the default:      {1e6 * t_local / n:8.0f} us/state")
-    print(f"blend (predictor='blend'):                     {1e6 * t_blend / n:8.0f} us/state")
+    print(f"blend, first call (fits {n_used} polynomials):  {1e6 * t_cold / n:8.0f} us/state")
+    print(f"blend, polynomials fitted:                     {1e6 * t_blend / n:8.0f} us/state")
     print(f"model_spectrum:                                {1e6 * t_model / n:8.0f} us/state")
-    print(f"speed-up blend/before: {t_before / t_blend:.2f}x, blend/local fit: ", end="")
-    print(f"{t_local / t_blend:.2f}x   (issue target >= 30x, <= 100 us)")
+    print(
+        f"speed-up of the blend (polynomials fitted) over before: {t_before / t_blend:.2f}x, ",
+        end="",
+    )
+    print(f"over the local fit: {t_local / t_blend:.2f}x   (issue target >= 30x, <= 100 us)")
+    print(f"one polynomial: {1e6 * per_poly:.0f} us; all {n_rows}: {t_all_polys:.1f} s")
     print(f"largest |local fit - before|: {np.abs(s_local - s_before).max():.2e} 1/s")
 
     # -- 2. the 31^4 landscape ---------------------------------------------------------
     total = LANDSCAPE_POINTS**4
     print(f"\n== 2. 31^4 = {total} states, 1-s landscape, extrapolated from section 1's states")
-    rows = (("data before", t_before), ("data local fit", t_local), ("data blend", t_blend))
-    for label, t in (*rows, ("model", t_model)):
-        print(f"{label:15s} {t / n * total / 60:7.1f} min on one core")
-    print(f"(+ the blend's fit, once: {t_blend_fit:.1f} s)")
-    print(
-        f"data / model: local fit {t_local / t_model:.2f}, blend {t_blend / t_model:.2f}", end=""
-    )
-    print(
-        f", blend with its fit {(t_blend * total / n + t_blend_fit) / (t_model * total / n):.2f}"
-    )
-    print("   (issue target <= 2)")
+    rows = (("data before", t_before * total / n), ("data local fit", t_local * total / n))
+    t_land_blend = t_blend * total / n + t_all_polys  # at most every polynomial
+    rows += (("data blend", t_land_blend), ("model", t_model * total / n))
+    for label, t in rows:
+        print(f"{label:15s} {t / 60:7.1f} min on one core")
+    print(f"   (the blend's: its spectra + every polynomial fitted, {t_all_polys:.1f} s, a bound)")
+    print(f"data / model: local fit {t_local / t_model:.2f}, blend ", end="")
+    print(f"{t_land_blend / (t_model * total / n):.2f}   (issue target <= 2)")
 
     # -- 3. online refit ------------------------------------------------------------------
     online = ONLINE_POINTS**4
@@ -366,20 +375,23 @@ def main(argv=None):
     t_old_grid, _ = timed(lambda: predictor_spectrum(old, grid_states, HORIZON, ds.dt))
     t_fit_old = t_fit + t_along_old * ds.n_samples / m
     t_local_grid, s_local_grid = timed(lambda: est.spectrum(grid_states))
-    t_blend_grid, s_blend_grid = timed(lambda: blend.spectrum(grid_states))
+    fresh = fit_blend(ds, params)
+    t_blend_cold, s_blend_grid = timed(lambda: fresh.spectrum(grid_states))
+    used = fresh.blend_.n_fitted_
+    t_blend_grid, _ = timed(lambda: fresh.spectrum(grid_states))
+    polys = max(t_blend_cold - t_blend_grid, 0.0) / max(used, 1) * n_rows
     print(f"\n== 3. online refit, {ds.n_transitions} transitions, 15^4 = {online} grid states")
     print(f"   (grid timed on {m} states, extrapolated; {load()})")
+    print(f"   the blend fitted {used} of the {n_rows} polynomials on them; counted: all of them")
     costs = {
-        "before": (t_fit_old, t_old_grid, "maps at every sample"),
-        "local fit": (t_fit, t_local_grid, "tree only"),
-        "blend": (t_blend_fit, t_blend_grid, "polynomials at every sample"),
+        "before": (t_fit_old, t_old_grid * online / m, "maps at every sample"),
+        "local fit": (t_fit, t_local_grid * online / m, "tree only"),
+        "blend": (t_blend_fit + polys, t_blend_grid * online / m, "tree + every polynomial"),
     }
-    before = t_fit_old + t_old_grid * online / m
+    before = sum(costs["before"][:2])
     for label, (fit_s, grid_s, what) in costs.items():
-        total_s = fit_s + grid_s * online / m
-        print(f"{label:10s} fit {fit_s:6.1f} s ({what:27s}) + landscape ", end="")
-        print(f"{grid_s * online / m:6.1f} s = {total_s:6.1f} s   -> {before / total_s:.2f}x")
-
+        print(f"{label:10s} fit {fit_s:6.1f} s ({what:23s}) + landscape ", end="")
+        print(f"{grid_s:6.1f} s = {fit_s + grid_s:6.1f} s   -> {before / (fit_s + grid_s):.2f}x")
     rho = spearmanr(suple(s_blend_grid), suple(s_local_grid)).statistic
     model_grid = suple(model_spectrum(system, grid_states, HORIZON))
     rho_local = spearmanr(suple(s_local_grid), model_grid).statistic

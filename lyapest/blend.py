@@ -29,7 +29,7 @@ import numpy as np
 from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
 from lyapest.discrete_actions import match_actions
-from lyapest.local_maps import LocalLinearMaps
+from lyapest.local_maps import LocalFit, LocalLinearMaps
 from lyapest.lstsq import polynomial_features
 from lyapest.neighbours import to_box
 
@@ -77,12 +77,15 @@ def monomial_derivatives(n_features: int, order: int, n_state: int):
 class BlendedMaps:
     """Successors and Jacobians from the local polynomials fitted at the recorded samples.
 
+    A sample's polynomial is fitted when a query first blends it, and kept:
+    the paths from a grid of states visit a fraction of the samples (on the
+    double pendulum's recording, 15 % for a 15⁴ grid over 1 s), so the cost
+    is that of the fits at the samples used, each fitted once.
+
     Parameters
     ----------
     maps : LocalLinearMaps
-        Fitted; its polynomials at every recorded sample are fitted here once
-        (the cost of one local fit per sample).
-
+        Fitted.
     dataset : TrajectoryDataset
         The dataset ``maps`` was fitted to.
     n_blend : int, default=8
@@ -90,12 +93,10 @@ class BlendedMaps:
 
     Attributes
     ----------
-    along_ : LocalFit
-        The local fits at every sample of ``dataset``
-        (:meth:`LocalLinearMaps.along`): the fits along the data come with the
-        polynomials at no extra cost.
     sample_index_ : ndarray of int of shape (N,)
-        Samples whose polynomials are blended (those with a successor).
+        Samples whose polynomials can be blended (those with a successor).
+    n_fitted_ : int
+        Polynomials fitted so far.
     """
 
     def __init__(self, maps: LocalLinearMaps, dataset: TrajectoryDataset, n_blend: int = 8):
@@ -103,20 +104,78 @@ class BlendedMaps:
             raise ValueError("dataset must be the one the local maps were fitted to")
         self.check_n_blend(maps, n_blend)
         self.maps = maps
-        self.sample_index_, self._z, self._search = maps.fitted_samples()
         self.n_blend = int(n_blend)
-        # The fits along the data (every sample), their polynomials kept where the
-        # search indexes the sample (those with a successor).
-        self.along_, poly = maps.along(dataset, return_polynomial=True)
+        self._dataset = dataset
+        self.sample_index_, self._z, self._search = maps.fitted_samples()
         rows = self.sample_index_
-        n = maps.state_dim_
-        self._poly = poly[rows]
-        self._inv_h = 1.0 / np.maximum(self.along_.radius[rows], np.finfo(float).tiny)
+        n, p = maps.state_dim_, maps.n_coefficients_
         self._states = dataset.states[rows]
-        self._degenerate = self.along_.degenerate[rows]
-        self._relative_residual = self.along_.relative_residual[rows]
-        self._radius = self.along_.radius[rows]
+        self._actions = dataset.actions[rows]
+        self._fitted = np.zeros(rows.size, dtype=bool)
+        self._poly = np.empty((rows.size, p, n))
+        self._inv_h = np.empty(rows.size)
+        self._degenerate = np.empty(rows.size, dtype=bool)
+        self._relative_residual = np.empty(rows.size)
+        self._radius = np.empty(rows.size)
+        self._along = None
         self._source, self._multiplicity = monomial_derivatives(maps.n_features_, maps.order, n)
+
+    @property
+    def n_fitted_(self) -> int:
+        """Polynomials fitted so far."""
+        return int(self._fitted.sum())
+
+    @property
+    def along_(self) -> LocalFit:
+        """The local fits at every sample of the dataset (:meth:`LocalLinearMaps.along`).
+
+        Computed on first use, with every polynomial: one pass gives both.
+        """
+        if self._along is None:
+            self._along, poly = self.maps.along(self._dataset, return_polynomial=True)
+            self._store(np.arange(self.sample_index_.size), self._along, poly, self.sample_index_)
+        return self._along
+
+    def _store(self, rows, fit, poly, at) -> None:
+        """Keep the fits ``fit`` (rows ``at`` of it) and polynomials as those of ``rows``."""
+        self._poly[rows] = poly[at] if at is not None else poly
+        pick = (lambda a: a[at]) if at is not None else (lambda a: a)
+        self._inv_h[rows] = 1.0 / np.maximum(pick(fit.radius), np.finfo(float).tiny)
+        self._degenerate[rows] = pick(fit.degenerate)
+        self._relative_residual[rows] = pick(fit.relative_residual)
+        self._radius[rows] = pick(fit.radius)
+        self._fitted[rows] = True
+
+    def _fit_missing(self, rows: np.ndarray) -> None:
+        """Fit the polynomials of the samples in ``rows`` not fitted yet (Theiler window kept)."""
+        missing = np.unique(rows)
+        missing = missing[~self._fitted[missing]]
+        if missing.size:
+            fit, poly = self.maps.local_fit(
+                self._states[missing],
+                self._actions[missing],
+                sample_index=self.sample_index_[missing],
+                report=False,
+                return_polynomial=True,
+            )
+            self._store(missing, fit, poly, None)
+
+    def __getstate__(self):
+        # Only the fitted polynomials travel (to a process pool's workers).
+        state = self.__dict__.copy()
+        kept = np.flatnonzero(self._fitted)
+        for name in ("_poly", "_inv_h", "_degenerate", "_relative_residual", "_radius"):
+            state[name] = (state[name][kept], state[name].shape)
+        return state
+
+    def __setstate__(self, state):
+        kept = np.flatnonzero(state["_fitted"])
+        for name in ("_poly", "_inv_h", "_degenerate", "_relative_residual", "_radius"):
+            values, shape = state[name]
+            full = np.empty(shape, dtype=values.dtype)
+            full[kept] = values
+            state[name] = full
+        self.__dict__.update(state)
 
     @staticmethod
     def check_n_blend(maps: LocalLinearMaps, n_blend: int) -> None:
@@ -171,6 +230,7 @@ class BlendedMaps:
             group = None
             zq = to_box(np.hstack([x, u]), maps.scale_, box)
         dist, rows = self._search.query(zq, k, group)
+        self._fit_missing(rows)
         # Offsets from each fitted sample to the query, wrapped on the torus.
         delta = zq[:, None, :] - self._z[rows]
         periodic = box > 0

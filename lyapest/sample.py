@@ -349,8 +349,8 @@ class SampleLyapunov(BaseEstimator):
     predictor : {"local_fit", "blend"}, default="local_fit"
         How :meth:`spectrum` predicts at arbitrary states. ``"local_fit"``:
         a local fit at every state and step. ``"blend"``: the local
-        polynomials fitted once at the recorded samples (by :meth:`fit`, at
-        the cost of the fits along the data), the ``n_blend`` nearest blended
+        polynomials fitted at the recorded samples (each once, when a state
+        first needs it), the ``n_blend`` nearest blended
         with inverse-square distance weights, and the exact Jacobian of that
         blend (:class:`~lyapest.blend.BlendedMaps`): several times faster per
         state at the accuracy of the local fit (``docs/performance.md``).
@@ -370,8 +370,8 @@ class SampleLyapunov(BaseEstimator):
         ``predictor="local_fit"`` both are computed on first use
         (:meth:`spectrum` does not need them).
     blend_ : BlendedMaps or None
-        The polynomials at the recorded samples (``predictor="blend"``); with
-        ``on_degenerate="ignore"`` computed on first use.
+        The local polynomials at the recorded samples (``predictor="blend"``),
+        each fitted when a query first blends it.
     state_dim_, action_dim_ : int
     dt_ : float
 
@@ -479,37 +479,21 @@ class SampleLyapunov(BaseEstimator):
         self.action_dim_ = dataset.action_dim
         self.dt_ = dataset.dt
         self._dataset = dataset
-        self._blend = None
+        # The blend fits each sample's polynomial when a query first needs it.
+        self.blend_ = None
         if self.predictor == "blend":
-            BlendedMaps.check_n_blend(maps, self.n_blend)  # now, even if fitted later
+            self.blend_ = BlendedMaps(maps, dataset, self.n_blend)
         # The fits along the data cost as much as the spectra of a landscape and only the
         # along-data products read them: with nothing to report (on_degenerate="ignore")
         # they wait for their first use; otherwise the fit reports degenerate data now.
         self._along = None
         if self.on_degenerate != "ignore":
-            self._along = self.blend_.along_ if self.predictor == "blend" else maps.along(dataset)
+            self._along = self._fits_along()
         return self
 
-    @property
-    def blend_(self) -> BlendedMaps | None:
-        """The local polynomials at the recorded samples, with ``predictor="blend"``.
-
-        Fitted by :meth:`fit`, or on first use (or pickling, so that the workers
-        of a process pool receive them) when ``on_degenerate="ignore"``.
-        """
-        check_is_fitted(self, "maps_")
-        if self.predictor != "blend":
-            return None
-        if self._blend is None:
-            # One pass gives the blend's polynomials and the fits along the data.
-            self._blend = BlendedMaps(self.maps_, self._dataset, self.n_blend)
-            self._along = self._blend.along_
-        return self._blend
-
-    def __getstate__(self):
-        if self.predictor == "blend" and hasattr(self, "maps_"):
-            self.blend_  # noqa: B018 (computed once here rather than in every worker)
-        return super().__getstate__()
+    def _fits_along(self) -> LocalFit:
+        # With the blend, one pass gives the fits along the data and every polynomial.
+        return self.maps_.along(self._dataset) if self.blend_ is None else self.blend_.along_
 
     @property
     def fit_diagnostics_(self) -> LocalFit:
@@ -519,8 +503,7 @@ class SampleLyapunov(BaseEstimator):
         """
         check_is_fitted(self, "maps_")
         if self._along is None:
-            blend = self.blend_
-            self._along = self.maps_.along(self._dataset) if blend is None else blend.along_
+            self._along = self._fits_along()
         return self._along
 
     @property

@@ -164,13 +164,19 @@ def test_more_blended_maps_than_samples_is_refused():
         SampleLyapunov(n_neighbors=12, order=1, predictor="blend", n_blend=40).fit(ds)
 
 
-def test_lazy_polynomials_are_computed_once_and_travel_with_a_pickle(pendulum_case):
+def test_polynomials_are_fitted_where_used_once_and_travel_with_a_pickle(pendulum_case):
     import pickle
 
     _, ds, states = pendulum_case
     eager = SampleLyapunov(horizon=10, predictor="blend", on_degenerate="warn").fit(ds)
     lazy = SampleLyapunov(horizon=10, predictor="blend", on_degenerate="ignore").fit(ds)
-    assert lazy._blend is None and eager._blend is not None
-    copy = pickle.loads(pickle.dumps(lazy))  # a process pool's worker gets the polynomials
-    assert lazy._blend is not None and copy._blend is not None
-    np.testing.assert_array_equal(copy.spectrum(states[:20]), eager.spectrum(states[:20]))
+    n_rows = lazy.blend_.sample_index_.size
+    assert eager.blend_.n_fitted_ == n_rows and lazy.blend_.n_fitted_ == 0
+    first = lazy.spectrum(states[:20])
+    used = lazy.blend_.n_fitted_
+    assert 0 < used < n_rows
+    copy = pickle.loads(pickle.dumps(lazy))  # what a process pool's worker receives
+    assert copy.blend_.n_fitted_ == used
+    np.testing.assert_array_equal(copy.spectrum(states[:20]), first)
+    assert copy.blend_.n_fitted_ == used  # nothing fitted twice
+    np.testing.assert_array_equal(eager.spectrum(states[:20]), first)
