@@ -394,7 +394,10 @@ def data_landscape(
         the estimator's ``horizon``.
     spectra : SpectrumEstimator, optional
         A fitted estimator; default ``SampleLyapunov(horizon=horizon,
-        on_degenerate="ignore").fit(dataset)``.
+        on_degenerate="ignore", predictor="blend").fit(dataset)`` (the local
+        maps fitted at the recorded samples and blended at the grid states:
+        on the double pendulum 3 times faster than a local fit per state and
+        step, at the same accuracy; ``docs/performance.md``).
     system : System or str, optional
         A system the data are a recording of, for its names, facts and
         reference state (its equations are not used); default the dataset's
@@ -450,7 +453,9 @@ def data_landscape(
     if spectra is None:
         from lyapest.sample import SampleLyapunov  # the data side's default estimator
 
-        spectra = SampleLyapunov(horizon=horizon, on_degenerate="ignore").fit(dataset)
+        # The blend: every grid path reuses the local maps fitted at the samples it meets.
+        spectra = SampleLyapunov(horizon=horizon, on_degenerate="ignore", predictor="blend")
+        spectra.fit(dataset)
     base_state = resolve_at(space, at, data_reference_state(space, dataset.states))
     axes = resolve_grid(
         grid, space, base_state=base_state, ranges=data_ranges(space, dataset.states)

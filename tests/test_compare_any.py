@@ -181,7 +181,7 @@ def test_data_landscape_without_a_model_system(pendulum_data):
 def test_data_landscape_is_the_one_builder_with_the_systems_facts(pendulum_data):
     # With a system: its ranges and base state (upright), spectra from the data.
     land = data_landscape(pendulum_data, 9, 4, system=PEND)
-    est = SampleLyapunov(horizon=4, on_degenerate="ignore").fit(pendulum_data)
+    est = SampleLyapunov(horizon=4, on_degenerate="ignore", predictor="blend").fit(pendulum_data)
     same = compute_landscape(PEND, 9, 4, spectra=est)
     np.testing.assert_array_equal(land.spectra, same.spectra)
     np.testing.assert_array_equal(land.base_state, PEND.upright)

@@ -194,10 +194,10 @@ def _add_landscape(subparsers) -> None:
     parser.add_argument(
         "--predictor",
         choices=("local_fit", "blend"),
-        default="local_fit",
-        help="with --dataset: a local fit at every state and step (local_fit, default), or "
-        "the local maps fitted once at the recorded samples and blended at each state "
-        "(blend: several times faster on large grids, about as accurate; docs/performance.md)",
+        default="blend",
+        help="with --dataset: the local maps fitted at the recorded samples and blended at "
+        "each state (blend, default: as data_landscape; 3x faster on the double pendulum, as "
+        "accurate), or a local fit at every state and step (local_fit); docs/performance.md",
     )
     parser.add_argument(
         "--chunk-size",
