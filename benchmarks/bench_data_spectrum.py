@@ -6,32 +6,31 @@ horizon 10 steps (1 s):
 
 1. ``SampleLyapunov.spectrum`` per state: the implementation before issue 13
    (kept below as :class:`BeforeLocalMaps`: neighbours from the periodic
-   cKDTree, every local fit by a truncated SVD) against today's (ghost-padded
-   plain KD-tree, QR where the design is provably well conditioned), on the
-   same states, with the largest difference of the spectra; and the model's
-   cost per state (:func:`lyapest.model_spectrum`) beside them.
-2. The 31⁴ landscape from data against the model's: both timed on states
-   drawn uniformly from the 31⁴ grid (a full grid takes minutes) and
-   extrapolated to its 923 521 states.
+   cKDTree, every local fit by a truncated SVD), today's local fit per state
+   and step (ghost-padded plain KD-tree, QR where the design is provably well
+   conditioned; the default) and the blend (``predictor="blend"``: local
+   polynomials fitted at the recorded samples, each when first used, the 8
+   nearest blended at each state; :mod:`lyapest.blend`), first call and with
+   its polynomials fitted, on the same states; the model's cost per state
+   (:func:`lyapest.model_spectrum`) beside them.
+2. The 31⁴ landscape from data against the model's: timed on states drawn
+   uniformly from the 31⁴ grid (a full grid takes minutes) and extrapolated
+   to its 923 521 states; the blend's polynomials counted in full (a bound).
 3. An online refit's reward landscape (15⁴ grid, :attr:`rl.tasks.Task.online_grid`)
-   on a 180 000-transition buffer: the fit plus the landscape, before
-   (the fit computed the local maps at every recorded sample, which a
-   landscape never reads) and after, on a slice of the grid, extrapolated.
-4. The alternative of issue 13: fit the local maps once at the recorded
-   states (the fits along the data) and reuse them at a query: the nearest
-   map's linear part (moved to the query to first order), its whole
-   quadratic evaluated at the query, or the quadratics of the 8 nearest
-   maps blended with inverse-square distance weights. Speed and SuPLE
-   against the model at held-out recorded states of both double-pendulum
-   recordings, beside the local fit per query that the library keeps.
-5. Accuracy unchanged: SuPLE before and after at 500 states of every
-   committed dataset.
+   on a 180 000-transition buffer: the fit plus the landscape, before, with
+   the local fit and with the blend, on a slice of the grid, extrapolated;
+   and how alike the two predictors' rewards are there.
+4. Speed and SuPLE against the model at held-out recorded states of both
+   double-pendulum recordings (fitted on 80 % of the episodes): the local
+   fit against blends of 4, 8 and 16 fitted maps.
+5. With ``--reports``: the held-out SuPLE Spearman of every committed compare
+   report (its split and coverage test), local fit against blend.
 
 The machine may be shared: the load average is printed with the timings, and
 ratios within this run are what count. Times are this process's CPU
 seconds unless ``--clock wall``.
 
-Run:  PYTHONPATH=. .venv/bin/python benchmarks/bench_data_spectrum.py [--states 1000]
+Run:  PYTHONPATH=. .venv/bin/python benchmarks/bench_data_spectrum.py [--states 1000] [--reports]
 """
 
 from __future__ import annotations
