@@ -230,9 +230,9 @@ def accuracy_of_predictors(train, pick, model, params) -> None:
     t_fit, local = timed(lambda: SampleLyapunov(**params).fit(train))
     t_blend_fit, blend = timed(lambda: fit_blend(train, params))
     print(
-        f"   fit: local fit {t_fit:.1f} s, blend {t_blend_fit:.1f} s (polynomials at the ", end=""
+        f"   fit: local fit {t_fit:.1f} s, blend {t_blend_fit:.1f} s; the blend's timings ", end=""
     )
-    print(f"{train.n_samples} recorded samples)")
+    print("below: its polynomials fitted (by a first call, not timed)")
     variants = [("local fit per query", local, None)]
     variants += [(f"blend of {k} fitted maps", blend, k) for k in (4, 8, 16)]
     for label, est, k in variants:
