@@ -2,9 +2,10 @@
 
 :class:`LocalLinearMaps` fits a local polynomial at every query, a
 neighbour search over ``k`` (about 40) samples and a least-squares solve per
-state and step. :class:`BlendedMaps` fits that polynomial once at every
-recorded sample (the same fits as along the data, Theiler window included)
-and predicts at a query from the ``n_blend`` nearest fitted samples: each
+state and step. :class:`BlendedMaps` fits that polynomial once per
+recorded sample, when a query first needs it (the same fit as along the
+data, Theiler window included), and predicts at a query from the
+``n_blend`` nearest recorded samples: each
 one's polynomial evaluated at the query, blended with inverse-square
 distance weights (Shepard interpolation)
 
@@ -15,9 +16,10 @@ and the Jacobian of that blend, exactly, weights' derivative included:
 ``∂s'/∂s = sum_j w_j ∂P_j/∂s + sum_j (P_j - P_0) ⊗ ∂w_j/∂s``
 
 (``sum_j ∂w_j = 0``, so any reference ``P_0`` gives the same sum). Per state and
-step this costs one small neighbour query and one batched matrix product,
-instead of a fit; on the double pendulum it is as accurate as the local fit
-(``docs/performance.md``, "Spectra from data at arbitrary states").
+step this costs a neighbour query for 8 rather than about 40 samples and
+one batched matrix product instead of a least-squares fit; on every
+committed recording it is at least as accurate as the local fit
+(``docs/performance.md``, "The blended predictor").
 """
 
 from __future__ import annotations
