@@ -30,14 +30,14 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
+from lyapest.blend import BlendedMaps
 from lyapest.dataset import TrajectoryDataset
-from lyapest.estimator import SpectrumDiagnostics
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients
+from lyapest.predictor import predictor_spectra
 from lyapest.reliability import Verdict, global_verdict
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import (
-    as_states,
     check_int,
     check_option,
     check_real,
@@ -80,6 +80,8 @@ PARAM_CHECKS = {
     "base": partial(check_real, low=1.0, low_inclusive=False, allow_none=True),
     "order": partial(check_option, options=(None, 1, 2, 3)),
     "checks": partial(check_option, options=("full", "fast")),
+    "predictor": partial(check_option, options=("local_fit", "blend")),
+    "n_blend": partial(check_int, low=1),
 }
 
 #: ``order=None`` picks the highest order up to 3 with at most this many coefficients.
@@ -190,87 +192,6 @@ class SampleGlobalSpectrum:
     verdict: Verdict | None = None
 
 
-def predictor_spectra(
-    maps: LocalLinearMaps,
-    states,
-    action=None,
-    horizon: int = 20,
-    *,
-    base: float | None = None,
-    chunk_size: int = 4096,
-    return_diagnostics: bool = False,
-):
-    """Truncated spectra at states from fitted local maps alone (the local predictor).
-
-    The computation behind :meth:`SampleLyapunov.spectrum`; local maps give
-    the same spectra as a :class:`SampleLyapunov` with the same parameters
-    without its local fit at every training sample (what the comparison's
-    learning and neighbour curves need).
-
-    Parameters
-    ----------
-    maps : LocalLinearMaps
-        Fitted.
-    states : array_like of shape (n,) or (batch, n)
-    action : array_like of shape (m,) or (batch, m), optional
-        Held constant over the horizon; default zero (with discrete actions
-        see :meth:`~lyapest.local_maps.LocalLinearMaps.query_actions`).
-    horizon : int, default=20
-        Steps; a multiple of ``maps.evolution_steps``.
-    base : float, optional
-        Logarithm base of the exponents.
-    chunk_size : int, default=4096
-        States predicted together.
-    return_diagnostics : bool, default=False
-
-    Returns
-    -------
-    spectra : ndarray of shape (n,) or (batch, n)
-    diagnostics : SpectrumDiagnostics
-        Only with ``return_diagnostics``.
-    """
-    check_is_fitted(maps, "tree_")
-    x, single = as_states(states, maps.state_dim_)
-    u = maps.query_actions(action, x.shape[0])
-    horizon = positive_int(horizon, "horizon")
-    tau = maps.evolution_steps
-    if horizon % tau:
-        raise ValueError(f"horizon={horizon} must be a multiple of evolution_steps={tau}")
-    n_maps = horizon // tau
-    out = np.empty(x.shape)
-    parts = []
-    for lo in range(0, x.shape[0], chunk_size):
-        sl = slice(lo, lo + chunk_size)
-        fits: list = []
-        acc = accumulate_log_stretch(_predictor_jacobians(maps, x[sl], u[sl], n_maps, fits))
-        out[sl] = to_rate(acc.total, horizon, maps.dt_, base)
-        parts.append(
-            SpectrumDiagnostics(
-                degenerate=np.any([f[0] for f in fits], axis=0),
-                relative_residual=np.max([f[1] for f in fits], axis=0),
-                radius=np.max([f[2] for f in fits], axis=0),
-                path=np.stack([f[3] for f in fits], axis=1) if return_diagnostics else None,
-            )
-        )
-    diagnostics = SpectrumDiagnostics.concatenate(parts)
-    # One report for the whole horizon rather than one per step.
-    maps.report_degenerate(diagnostics.degenerate)
-    if not return_diagnostics:
-        return out[0] if single else out
-    if single:
-        return out[0], diagnostics
-    return out, diagnostics
-
-
-def _predictor_jacobians(maps, x, u, n_maps, fits):
-    """Yield the local maps' Jacobians along the predicted path; record each fit's diagnostics."""
-    for _ in range(n_maps):
-        fit = maps.local_fit(x, u, report=False)
-        fits.append((fit.degenerate, fit.relative_residual, fit.radius, x))
-        yield fit.A
-        x = fit.prediction
-
-
 class SampleLyapunov(BaseEstimator):
     """Lyapunov spectra of recorded dynamics, without equations.
 
@@ -333,6 +254,16 @@ class SampleLyapunov(BaseEstimator):
         ``"full"`` refits with twice the neighbours and with maps over twice the
         steps (about three times the cost of a fit), ``"fast"`` uses only this
         fit (halves of the data, the flow's zero exponent, degenerate fits).
+    predictor : {"local_fit", "blend"}, default="local_fit"
+        How :meth:`spectrum` predicts at arbitrary states. ``"local_fit"``:
+        a local fit at every state and step. ``"blend"``: the local
+        polynomials fitted at the recorded samples (each once, when a state
+        first needs it), the ``n_blend`` nearest blended
+        with inverse-square distance weights, and the exact Jacobian of that
+        blend (:class:`~lyapest.blend.BlendedMaps`): several times faster per
+        state at the accuracy of the local fit (``docs/performance.md``).
+    n_blend : int, default=8
+        Fitted samples blended at each state with ``predictor="blend"``.
 
     Attributes
     ----------
@@ -343,8 +274,12 @@ class SampleLyapunov(BaseEstimator):
     jacobians_ : ndarray of shape (N, n, n)
         Estimated ``evolution_steps``-step Jacobians at the fitted samples.
     fit_diagnostics_ : LocalFit
-        Diagnostics of those fits. With ``on_degenerate="ignore"`` both are
-        computed on first use (:meth:`spectrum` does not need them).
+        Diagnostics of those fits. With ``on_degenerate="ignore"`` and
+        ``predictor="local_fit"`` both are computed on first use
+        (:meth:`spectrum` does not need them).
+    blend_ : BlendedMaps or None
+        The local polynomials at the recorded samples (``predictor="blend"``),
+        each fitted when a query first blends it.
     state_dim_, action_dim_ : int
     dt_ : float
 
@@ -384,6 +319,8 @@ class SampleLyapunov(BaseEstimator):
         transient: int = 0,
         random_state=None,
         checks: str = "full",
+        predictor: str = "local_fit",
+        n_blend: int = 8,
     ) -> None:
         self.n_neighbors = n_neighbors
         self.horizon = horizon
@@ -405,6 +342,8 @@ class SampleLyapunov(BaseEstimator):
         self.transient = transient
         self.random_state = random_state
         self.checks = checks
+        self.predictor = predictor
+        self.n_blend = n_blend
 
     # -- fitting ----------------------------------------------------------------
     def _validate(self) -> None:
@@ -448,11 +387,21 @@ class SampleLyapunov(BaseEstimator):
         self.action_dim_ = dataset.action_dim
         self.dt_ = dataset.dt
         self._dataset = dataset
+        # The blend fits each sample's polynomial when a query first needs it.
+        self.blend_ = None
+        if self.predictor == "blend":
+            self.blend_ = BlendedMaps(maps, dataset, self.n_blend)
         # The fits along the data cost as much as the spectra of a landscape and only the
         # along-data products read them: with nothing to report (on_degenerate="ignore")
         # they wait for their first use; otherwise the fit reports degenerate data now.
-        self._along = None if self.on_degenerate == "ignore" else maps.along(dataset)
+        self._along = None
+        if self.on_degenerate != "ignore":
+            self._along = self._fits_along()
         return self
+
+    def _fits_along(self) -> LocalFit:
+        # With the blend, one pass gives the fits along the data and every polynomial.
+        return self.maps_.along(self._dataset) if self.blend_ is None else self.blend_.along_
 
     @property
     def fit_diagnostics_(self) -> LocalFit:
@@ -462,7 +411,7 @@ class SampleLyapunov(BaseEstimator):
         """
         check_is_fitted(self, "maps_")
         if self._along is None:
-            self._along = self.maps_.along(self._dataset)
+            self._along = self._fits_along()
         return self._along
 
     @property
@@ -570,7 +519,7 @@ class SampleLyapunov(BaseEstimator):
         check_is_fitted(self, "maps_")
         horizon = self.horizon if horizon is None else positive_int(horizon, "horizon")
         return predictor_spectra(
-            self.maps_,
+            self.maps_ if self.blend_ is None else self.blend_,
             states,
             action,
             horizon,

@@ -1,0 +1,273 @@
+"""The blended predictor: local maps fitted once at the recorded samples, blended at a query.
+
+:class:`LocalLinearMaps` fits a local polynomial at every query, a
+neighbour search over ``k`` (about 40) samples and a least-squares solve per
+state and step. :class:`BlendedMaps` fits that polynomial once per
+recorded sample, when a query first needs it (the same fit as along the
+data, Theiler window included), and predicts at a query from the
+``n_blend`` nearest recorded samples: each
+one's polynomial evaluated at the query, blended with inverse-square
+distance weights (Shepard interpolation)
+
+``s'(q) = sum_j w_j(q) P_j(q)``, ``w_j ∝ 1 / |z_q - z_j|²``,
+
+and the Jacobian of that blend, exactly, weights' derivative included:
+
+``∂s'/∂s = sum_j w_j ∂P_j/∂s + sum_j (P_j - P_0) ⊗ ∂w_j/∂s``
+
+(``sum_j ∂w_j = 0``, so any reference ``P_0`` gives the same sum). Per state and
+step this costs a neighbour query for 8 rather than about 40 samples and
+one batched matrix product instead of a least-squares fit; on every
+committed recording it is at least as accurate as the local fit
+(``docs/performance.md``, "The blended predictor").
+"""
+
+from __future__ import annotations
+
+from itertools import combinations_with_replacement
+
+import numpy as np
+
+from lyapest.conventions import wrap_periodic
+from lyapest.dataset import TrajectoryDataset
+from lyapest.discrete_actions import match_actions
+from lyapest.local_maps import LocalFit, LocalLinearMaps
+from lyapest.lstsq import polynomial_features
+from lyapest.neighbours import to_box
+
+__all__ = ["BlendedMaps", "monomial_derivatives"]
+
+
+def monomial_derivatives(n_features: int, order: int, n_state: int):
+    """Where the derivatives of ``psi = [1, monomials(v)]`` come from, as index arrays.
+
+    The derivative of a monomial in one coordinate is a multiple of a lower
+    monomial: ``∂psi_f/∂v_c = multiplicity[c, f] * psi[source[c, f]]``.
+
+    Parameters
+    ----------
+    n_features : int
+        Coordinates ``d`` of ``v``.
+    order : int
+        Degree of the monomials (:func:`~lyapest.lstsq.polynomial_features`,
+        whose order ``psi`` follows after its leading 1).
+    n_state : int
+        Derivatives are taken in the first ``n_state`` coordinates.
+
+    Returns
+    -------
+    source : ndarray of int of shape (n_state, p)
+    multiplicity : ndarray of shape (n_state, p)
+        Zero (and ``source`` 0) where the monomial does not contain ``v_c``.
+    """
+    monomials = [()]
+    for degree in range(1, order + 1):
+        monomials += list(combinations_with_replacement(range(n_features), degree))
+    position = {m: i for i, m in enumerate(monomials)}
+    source = np.zeros((n_state, len(monomials)), dtype=np.intp)
+    multiplicity = np.zeros((n_state, len(monomials)))
+    for c in range(n_state):
+        for f, mono in enumerate(monomials):
+            if c in mono:
+                rest = list(mono)
+                rest.remove(c)
+                source[c, f] = position[tuple(rest)]
+                multiplicity[c, f] = mono.count(c)
+    return source, multiplicity
+
+
+class BlendedMaps:
+    """Successors and Jacobians from the local polynomials fitted at the recorded samples.
+
+    A sample's polynomial is fitted when a query first blends it, and kept:
+    the paths from a grid of states visit a fraction of the samples (on the
+    double pendulum's recording, 15 % for a 15⁴ grid over 1 s), so the cost
+    is that of the fits at the samples used, each fitted once.
+
+    Parameters
+    ----------
+    maps : LocalLinearMaps
+        Fitted.
+    dataset : TrajectoryDataset
+        The dataset ``maps`` was fitted to.
+    n_blend : int, default=8
+        Fitted samples blended at each query.
+
+    Attributes
+    ----------
+    sample_index_ : ndarray of int of shape (N,)
+        Samples whose polynomials can be blended (those with a successor).
+    n_fitted_ : int
+        Polynomials fitted so far.
+    """
+
+    def __init__(self, maps: LocalLinearMaps, dataset: TrajectoryDataset, n_blend: int = 8):
+        if not maps.is_fit_dataset(dataset):
+            raise ValueError("dataset must be the one the local maps were fitted to")
+        self.check_n_blend(maps, n_blend)
+        self.maps = maps
+        self.n_blend = int(n_blend)
+        self._dataset = dataset
+        self.sample_index_, self._z, self._search = maps.fitted_samples()
+        rows = self.sample_index_
+        n, p = maps.state_dim_, maps.n_coefficients_
+        self._states = dataset.states[rows]
+        self._actions = dataset.actions[rows]
+        self._fitted = np.zeros(rows.size, dtype=bool)
+        self._poly = np.empty((rows.size, p, n))
+        self._inv_h = np.empty(rows.size)
+        self._degenerate = np.empty(rows.size, dtype=bool)
+        self._relative_residual = np.empty(rows.size)
+        self._radius = np.empty(rows.size)
+        self._along = None
+        self._source, self._multiplicity = monomial_derivatives(maps.n_features_, maps.order, n)
+
+    @property
+    def n_fitted_(self) -> int:
+        """Polynomials fitted so far."""
+        return int(self._fitted.sum())
+
+    @property
+    def along_(self) -> LocalFit:
+        """The local fits at every sample of the dataset (:meth:`LocalLinearMaps.along`).
+
+        Computed on first use, with every polynomial: one pass gives both.
+        """
+        if self._along is None:
+            self._along, poly = self.maps.along(self._dataset, return_polynomial=True)
+            self._store(np.arange(self.sample_index_.size), self._along, poly, self.sample_index_)
+        return self._along
+
+    def _store(self, rows, fit, poly, at) -> None:
+        """Keep the fits ``fit`` (rows ``at`` of it) and polynomials as those of ``rows``."""
+        self._poly[rows] = poly[at] if at is not None else poly
+        pick = (lambda a: a[at]) if at is not None else (lambda a: a)
+        self._inv_h[rows] = 1.0 / np.maximum(pick(fit.radius), np.finfo(float).tiny)
+        self._degenerate[rows] = pick(fit.degenerate)
+        self._relative_residual[rows] = pick(fit.relative_residual)
+        self._radius[rows] = pick(fit.radius)
+        self._fitted[rows] = True
+
+    def _fit_missing(self, rows: np.ndarray) -> None:
+        """Fit the polynomials of the samples in ``rows`` not fitted yet (Theiler window kept)."""
+        missing = np.unique(rows)
+        missing = missing[~self._fitted[missing]]
+        if missing.size:
+            fit, poly = self.maps.local_fit(
+                self._states[missing],
+                self._actions[missing],
+                sample_index=self.sample_index_[missing],
+                report=False,
+                return_polynomial=True,
+            )
+            self._store(missing, fit, poly, None)
+
+    def __getstate__(self):
+        # Only the fitted polynomials travel (to a process pool's workers).
+        state = self.__dict__.copy()
+        kept = np.flatnonzero(self._fitted)
+        for name in ("_poly", "_inv_h", "_degenerate", "_relative_residual", "_radius"):
+            state[name] = (state[name][kept], state[name].shape)
+        return state
+
+    def __setstate__(self, state):
+        kept = np.flatnonzero(state["_fitted"])
+        for name in ("_poly", "_inv_h", "_degenerate", "_relative_residual", "_radius"):
+            values, shape = state[name]
+            full = np.empty(shape, dtype=values.dtype)
+            full[kept] = values
+            state[name] = full
+        self.__dict__.update(state)
+
+    @staticmethod
+    def check_n_blend(maps: LocalLinearMaps, n_blend: int) -> None:
+        """Refuse more blended maps than the smallest group of fitted samples holds.
+
+        Parameters
+        ----------
+        maps : LocalLinearMaps
+            Fitted.
+        n_blend : int
+
+        Raises
+        ------
+        ValueError
+            Naming the count and the fix.
+        """
+        smallest = maps.fitted_samples()[2].min_group_size
+        if n_blend > smallest:
+            raise ValueError(
+                f"n_blend={n_blend} exceeds the {smallest} fitted samples (of the smallest "
+                "action group); decrease n_blend"
+            )
+
+    def step(self, x: np.ndarray, u: np.ndarray):
+        """Blended successors and their Jacobians at a batch of queries.
+
+        Parameters
+        ----------
+        x : ndarray of shape (batch, n)
+        u : ndarray of shape (batch, m)
+            Checked actions (:meth:`LocalLinearMaps.query_actions`).
+
+        Returns
+        -------
+        prediction : ndarray of shape (batch, n)
+            Periodic coordinates wrapped.
+        jacobian : ndarray of shape (batch, n, n)
+            ``∂ prediction / ∂ x``.
+        degenerate, relative_residual, radius : ndarray of shape (batch,)
+            Any blended fit degenerate; the weighted mean of their relative
+            residuals; the farthest a sample of their neighbourhoods can lie
+            from the query (distance to the fitted sample plus its
+            neighbourhood radius), in scaled units.
+        """
+        maps = self.maps
+        n, k = maps.state_dim_, self.n_blend
+        box = maps.boxsize_
+        if maps.discrete_actions_:
+            group = match_actions(u, maps.action_values_, "actions")
+            zq = to_box(x, maps.scale_, box)
+        else:
+            group = None
+            zq = to_box(np.hstack([x, u]), maps.scale_, box)
+        dist, rows = self._search.query(zq, k, group)
+        self._fit_missing(rows)
+        # Offsets from each fitted sample to the query, wrapped on the torus.
+        delta = zq[:, None, :] - self._z[rows]
+        periodic = box > 0
+        delta[..., periodic] -= box[periodic] * np.round(delta[..., periodic] / box[periodic])
+        inv_h = self._inv_h[rows]
+        v = delta * inv_h[..., None]
+        # psi = [1, monomials(v)] and its derivatives in the state coordinates, stacked:
+        # the value and the slopes of every polynomial come from one batched product.
+        basis = np.empty((*rows.shape, 1 + n, self._source.shape[1]))
+        basis[..., 0, 0] = 1.0
+        basis[..., 0, 1:] = polynomial_features(v, maps.order)
+        basis[..., 1:, :] = np.take(basis[..., 0, :], self._source, axis=-1)
+        basis[..., 1:, :] *= self._multiplicity
+        out = basis @ self._poly[rows]  # (b, k, 1 + n, n)
+        values = self._states[rows] + out[:, :, 0, :]  # each map's successor
+        slopes = out[:, :, 1:, :].swapaxes(-1, -2) * (
+            inv_h[..., None, None] / maps.scale_[:n]
+        )  # (b, k, n, n): d s'_i / d s_c
+
+        # Inverse-square weights, relative to the nearest (no overflow at a sample).
+        sq = np.maximum(dist**2, np.finfo(float).tiny)
+        w = sq[:, :1] / sq
+        w /= w.sum(axis=1, keepdims=True)
+        # d w_j / d s = -w_j (g_j - sum_l w_l g_l) / scale, g_j = 2 delta_j / |delta_j|^2.
+        g = 2.0 * delta[..., :n] / sq[..., None]
+        dw = -w[..., None] * (g - np.einsum("bk,bkc->bc", w, g)[:, None, :]) / maps.scale_[:n]
+        rel = values - values[:, :1]
+        if np.any(maps.periods_ > 0):
+            rel = wrap_periodic(rel, maps.periods_)
+        prediction = values[:, 0] + np.einsum("bk,bki->bi", w, rel)
+        jacobian = np.einsum("bk,bkic->bic", w, slopes) + np.einsum("bki,bkc->bic", rel, dw)
+        return (
+            wrap_periodic(prediction, maps.periods_) if np.any(maps.periods_ > 0) else prediction,
+            jacobian,
+            self._degenerate[rows].any(axis=1),
+            np.einsum("bk,bk->b", w, self._relative_residual[rows]),
+            (dist + self._radius[rows]).max(axis=1),
+        )
