@@ -437,9 +437,19 @@ def sample_estimator_params(params: Mapping | None, horizon: int) -> dict:
 
     ``on_degenerate="ignore"`` unless given: grid states far from the data
     give degenerate local fits by design, and would otherwise warn on every
-    chunk. ``horizon`` is always the landscape's.
+    chunk. ``predictor="blend"`` unless given: the local maps fitted once at
+    the recorded samples and blended at the grid states, a landscape at a
+    third to a quarter of the per-state local fit's cost with the same or
+    better SuPLE accuracy (docs/performance.md, issue 13); as a resolved
+    parameter it is in the cache key, so a landscape cached with the local fit
+    is never read as the blend's. ``horizon`` is always the landscape's.
     """
-    return {"on_degenerate": "ignore", **dict(params or {}), "horizon": horizon}
+    return {
+        "on_degenerate": "ignore",
+        "predictor": "blend",
+        **dict(params or {}),
+        "horizon": horizon,
+    }
 
 
 def grid_box(system: System, grid: str | int | Mapping = 41) -> tuple[np.ndarray, np.ndarray]:

@@ -218,8 +218,11 @@ class LandscapeReward(Reward):
         kind, horizon_seconds, grid, method, cache_dir, progress, base
             As for :meth:`from_model`.
         estimator_params : mapping, optional
-            Parameters of :class:`lyapest.SampleLyapunov`
-            (:func:`rl.landscape_cache.cached_dataset_landscape`).
+            Parameters of :class:`lyapest.SampleLyapunov`, completed by
+            :func:`rl.landscape_cache.sample_estimator_params` (by default the
+            blended predictor, ``predictor="blend"``; ``{"predictor":
+            "local_fit"}`` gives the per-state local fit that the dataset
+            cells of the tables before issue 13 used).
         trust : {"none", "cap", "shrink", "zero_outside", "optimistic"}, default="none"
             What the reward pays outside the data's coverage
             (:mod:`rl.trust_rewards`); inside, every option pays the landscape.
@@ -365,11 +368,9 @@ class OnlineLandscapeReward(Reward):
         Default the task's ``online_grid`` points per varied coordinate
         (:mod:`rl.tasks`; 21 for a system without a task).
     estimator_params : mapping, optional
-        Parameters of :class:`lyapest.SampleLyapunov`; ``predictor`` defaults
-        to ``"blend"`` here (local maps fitted once at the buffer's samples and
-        blended at the grid states: on the double pendulum a refit costs
-        about a third of the local fit's at the same SuPLE accuracy;
-        ``{"predictor": "local_fit"}`` restores the per-state local fit).
+        Parameters of :class:`lyapest.SampleLyapunov`, completed as for the
+        dataset source (:func:`rl.landscape_cache.sample_estimator_params`:
+        ``predictor="blend"`` unless given).
     method : str, default="linear"
         Interpolation method.
     base : float, optional
@@ -423,9 +424,7 @@ class OnlineLandscapeReward(Reward):
         self.horizon = _horizon_steps(system, horizon_seconds)
         self.grid = tasks.grids(system)[1] if grid is None else grid
         grid_box(system, self.grid)  # a bad grid fails here, not at the first refit
-        # The blended predictor: a refit's landscape at a third of the local fit's cost
-        # and the same accuracy (docs/performance.md, issue 13).
-        self.estimator_params = {"predictor": "blend", **dict(estimator_params or {})}
+        self.estimator_params = dict(estimator_params or {})
         self.method = method
         self.current: LandscapeReward | None = None
         self.n_fits = 0

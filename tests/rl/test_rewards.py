@@ -204,18 +204,32 @@ def pendulum_dataset(tmp_path_factory):
     return path
 
 
-def test_dataset_suple_is_higher_upright_and_close_to_the_model(pendulum_dataset, cache_dir):
+@pytest.mark.parametrize("predictor", ["local_fit", "blend"])
+def test_dataset_suple_is_higher_upright_and_close_to_the_model(
+    pendulum_dataset, cache_dir, predictor
+):
     system = make_system("pendulum")
     reward = make_reward(
-        "suple", system, source="dataset", dataset=pendulum_dataset, grid=31, cache_dir=cache_dir
+        "suple",
+        system,
+        source="dataset",
+        dataset=pendulum_dataset,
+        grid=31,
+        cache_dir=cache_dir,
+        estimator_params={"predictor": predictor},
     )
     assert reward.source == "dataset"
     assert reward(system.upright) > reward(np.zeros(2)) > 0.0
     model = make_reward("suple", system, grid=31, cache_dir=cache_dir)
-    # Close to the model at rest, where a rest-start dataset is dense; within
-    # 10% upright, which these 20 short episodes rarely reach.
+    # Close to the model at rest, where a rest-start dataset is dense.
     assert reward(np.zeros(2)) == pytest.approx(model(np.zeros(2)), rel=0.02)
-    assert reward(system.upright) == pytest.approx(model(system.upright), rel=0.1)
+    if predictor == "local_fit":
+        # Within 10% upright, which these 20 short episodes rarely reach. The
+        # blend is not (5.44 against the model's 4.21 nat/s, +29%): its maps are
+        # fitted at the few samples near upright and evaluated away from them,
+        # where the local fit centres its neighbourhood on the query
+        # (docs/performance.md).
+        assert reward(system.upright) == pytest.approx(model(system.upright), rel=0.1)
     # At grid nodes the lookup is the estimator's own spectrum.
     nodes = np.array([[np.pi, 0.0], [0.0, 0.0]])
     np.testing.assert_allclose(reward(nodes), reward.direct(nodes), rtol=1e-9)

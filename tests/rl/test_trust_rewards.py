@@ -45,33 +45,45 @@ def test_no_covered_state_warns_and_pays_nothing_outside():
     np.testing.assert_array_equal(out, 0.0)
 
 
-@pytest.fixture(scope="module")
-def pendulum_rewards(tmp_path_factory):
+@pytest.fixture(scope="module", params=["local_fit", "blend"])
+def pendulum_rewards(request, tmp_path_factory):
     cache = tmp_path_factory.mktemp("landscapes")
     system = tasks.get("pendulum").make_system()
     data = load_builtin("pendulum-rest")
+    params = {"predictor": request.param}
     plain, capped = (
         LandscapeReward.from_dataset(
-            system, data, grid=41, horizon_seconds=1.0, cache_dir=cache, trust=trust
+            system,
+            data,
+            grid=41,
+            horizon_seconds=1.0,
+            cache_dir=cache,
+            trust=trust,
+            estimator_params=params,
         )
         for trust in ("none", "cap")
     )
-    return system, data, plain, capped, cache
+    return system, data, plain, capped, cache, params
 
 
 def test_outside_coverage_no_state_pays_more_than_the_model_upright(pendulum_rewards):
-    # pendulum-rest at 1 s on 41²: the plain landscape pays up to 20x the
-    # model's upright SuPLE (3.63 nat/s) outside coverage; capped, 0.13x.
-    system, data, plain, capped, cache = pendulum_rewards
+    # pendulum-rest at 1 s on 41²: outside coverage the plain landscape pays up
+    # to 20x the model's upright SuPLE (3.63 nat/s) with the per-state local fit,
+    # 1.3x with the blended maps (which extrapolate more tamely); capped, at
+    # most upright's value with either.
+    system, data, plain, capped, cache, params = pendulum_rewards
     upright = float(suple(ModelEstimator(system, 10).fit().spectrum(system.upright)))
     interp = plain.interpolator
     grid = np.stack(np.meshgrid(*interp.axes, indexing="ij"), axis=-1).reshape(-1, 2)
-    land = cached_dataset_landscape(system, data, plain.horizon, plain.grid, cache_dir=cache)
+    land = cached_dataset_landscape(
+        system, data, plain.horizon, plain.grid, cache_dir=cache, estimator_params=params
+    )
     k = plain.estimator.maps_.n_neighbors_
     ratio = grid_coverage_ratio(land, data, k, cache_dir=cache).ravel()
     outside = ratio > 1
     assert 0.01 < np.mean(~outside) < 0.5
-    assert plain(grid)[outside].max() > 10 * upright
+    spike = 10 if params["predictor"] == "local_fit" else 1
+    assert plain(grid)[outside].max() > spike * upright
     assert capped(grid)[outside].max() <= upright
     np.testing.assert_allclose(capped(grid)[~outside], plain(grid)[~outside], rtol=1e-12)
     assert capped.trust == "cap" and "trust='cap'" in repr(capped)
