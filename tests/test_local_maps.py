@@ -131,6 +131,22 @@ def test_pendulum_jacobians_across_the_angle_seam():
     np.testing.assert_allclose(pred, pend.wrap(pend.step(x, u)), atol=1e-6)
 
 
+def test_torus_map_jacobians_where_the_displacement_wraps():
+    """Arnold's cat map on the unit torus: the local maps are its constant matrix everywhere.
+
+    A map's displacement s' - s spans the whole circle, so its wrapped value
+    jumps by a period between neighbours on either side of a cut; fitted
+    before the successors were wrapped relative to each other, a tenth of
+    the fits crossed such a cut and lambda_1 came out 12.6 % high (zoo, N = 2e4).
+    """
+    cat = systems.get("zoo.cat")
+    x = cat.wrap(cat.rollout(np.array([0.1, 0.3]), n_steps=3000))
+    ds = TrajectoryDataset(x, dt=1.0, periods=cat.periods)
+    maps = LocalLinearMaps().fit(ds)
+    a, _ = maps.jacobians(x[:-1:10])
+    np.testing.assert_allclose(a, np.broadcast_to([[2.0, 1.0], [1.0, 1.0]], a.shape), atol=1e-8)
+
+
 def test_scale_equivariance(linear_dataset):
     """Rescaling a state coordinate transforms the Jacobian as S A S^-1."""
     _, ds = linear_dataset

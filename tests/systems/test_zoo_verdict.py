@@ -3,9 +3,10 @@
 Four systems at 100 points per mean period and N = 5000 (the series of
 ``benchmarks/bench_zoo.py``, references from ``benchmarks/zoo_references.json``),
 full state. Measured (``benchmarks/bench_verdict.py --systems standard henon_3d
-rossler_hyperchaos chua --n 5000``): Rössler hyperchaos +2433 % and the standard
-map +36 % are flagged unreliable (neighbours / evolution step), Hénon 3-D
-(+0.4 %) and Chua (+3.6 %) are reliable.
+rossler_hyperchaos chua --n 5000``): Rössler hyperchaos +2433 % is flagged
+unreliable (neighbours / evolution step), Hénon 3-D (+0.4 %), Chua (+3.6 %)
+and the standard map are reliable (the standard map was +36 % and flagged
+before the local fits wrapped the successors relative to each other).
 """
 
 import json
@@ -46,7 +47,7 @@ def zoo_series(name: str, n: int = 5000, rate: float = 100.0):
     [
         ("henon_3d", RELIABLE, 0.02),
         ("chua", RELIABLE, 0.10),
-        ("standard", UNRELIABLE, None),  # +36 %: the torus map's bias
+        ("standard", RELIABLE, 0.05),  # was +36 % before the successors' wrap was mended
         ("rossler_hyperchaos", UNRELIABLE, None),  # +2433 %
     ],
 )
