@@ -573,7 +573,8 @@ class LocalLinearMaps(BaseEstimator):
         # A map's displacement spans the circle, so its wrap jumps by a period
         # between neighbours on either side of a cut; the successors themselves
         # lie close together: wrap them relative to the nearest neighbour's.
-        target = target[:, :1, :] + self._wrap_diff(target - target[:, :1, :])
+        if np.any(self.periods_ > 0):
+            target = target[:, :1, :] + self._wrap_diff(target - target[:, :1, :])
         weights = KERNELS[self.kernel](np.minimum(dist / (h[:, None] * (1 + 1e-12)), 1.0))
         weights = np.where(radius[:, None] > 0, weights, 1.0)
         omega = weights / weights.sum(axis=1, keepdims=True)

@@ -296,13 +296,16 @@ def rosenstein(
     subsample = is_smooth(y) if subsample is None else bool(subsample)
     base, frac = refine_between_samples(y, i, j) if subsample else (j, None)
 
+    # RMS radius of the delay vectors: the distance at which pairs saturate.
+    radius = np.sqrt(np.mean(np.sum((y - y.mean(0)) ** 2, axis=1)))
+    log_radius = np.log(radius) if radius > 0 else np.inf
     if n_steps is not None:
         div, count = _divergence(arr, dim, lag, i, base, frac, 0, n_steps + 1)
     else:
         cap = max(8, m // 4)
         k = min(cap, max(8, 4 * theiler))
         div, count = _divergence(arr, dim, lag, i, base, frac, 0, k + 1)
-        while k < cap and not _saturated(div):
+        while k < cap and not _saturated(div, log_radius):
             k_new = min(cap, 2 * k)
             more, more_count = _divergence(arr, dim, lag, i, base, frac, k + 1, k_new + 1)
             div, count = np.concatenate([div, more]), np.concatenate([count, more_count])
@@ -362,9 +365,7 @@ def rosenstein(
     # How close the pairs come to the attractor's size (log of their mean
     # distance at saturation over the RMS radius of the delay vectors): near 0
     # when they spread over the attractor, far below 0 when they stay close.
-    radius = np.sqrt(np.mean(np.sum((y - y.mean(0)) ** 2, axis=1)))
     checks["rise"] = float(np.max(div) - div[0])
-    log_radius = np.log(radius) if radius > 0 else np.inf
     checks["separation"] = float(np.max(div) - log_radius)
     checks["start"] = float(div[0] - log_radius)
     if fit_range is None and checks["separation"] > MIN_SEPARATION_OF_CHAOS:
@@ -450,11 +451,23 @@ def _no_chaos(reason, checks, div, count, dim, lag, theiler, dt, subsample) -> R
     )
 
 
-def _saturated(div: np.ndarray) -> bool:
-    # Saturated: the last quarter of the curve adds under a tenth of its rise.
+def _saturated(div: np.ndarray, log_radius: float) -> bool:
+    """Whether the divergence curve has levelled off (it is then not extended).
+
+    Saturated: the last quarter of the curve adds under a tenth of its rise,
+    or the curve has reached the attractor's size. A weakly chaotic flow's
+    pairs jump fast over the first mean period (their separation turns to
+    the unstable direction), then grow by only about ``lambda_1 T`` (0.26
+    on Moore-Spiegel) per period: its last quarter adds little although the
+    pairs are still far apart from saturation (e^-2.7 of the attractor's
+    size at four periods), so a curve below ``exp(MIN_SEPARATION_OF_CHAOS)``
+    of the attractor's size is extended until the cap whatever its rise.
+    """
     div = div[np.isfinite(div)]
     if div.size < 8:
         return True
+    if div.max() - log_radius < MIN_SEPARATION_OF_CHAOS:
+        return False
     rise = div.max() - div[0]
     q = div.size * 3 // 4
     return bool(rise <= 0 or div[-1] - div[q] < 0.1 * rise)
@@ -504,20 +517,37 @@ def max_lyapunov(x, dt: float = 1.0, *, checks: bool = True, **kwargs) -> Rosens
     same = {k: v for k, v in kwargs.items() if k not in ("dim", "lag", "theiler")}
     same.update(lag=res.lag, theiler=res.theiler)
     found = dict(res.verdict.checks)
-    found["dimension"] = relative_change(res.exponent, _rerun(arr, dt, dim=res.dim + 1, **same))
+    found["dimension"] = _change(res.exponent, _rerun(arr, dt, dim=res.dim + 1, **same))
     half = arr.shape[0] // 2
-    found["halves"] = relative_change(
+    found["halves"] = _change(
         _rerun(arr[:half], dt, dim=res.dim, **same), _rerun(arr[half:], dt, dim=res.dim, **same)
     )
     return replace(res, verdict=judge(found, SCALAR_LIMITS))
 
 
+def _change(value: float, other: float) -> float:
+    """Relative change between two estimates; NaN (check not run) where a rerun measured none.
+
+    A rerun without a straight stretch to fit (half the series, or one more
+    delay coordinate on an angle cut at 2 pi), or one too short to run, says
+    nothing about the estimate it should test: on the zoo (100 points per
+    period, N = 2e4) four good estimates and no bad one were flagged that way.
+    """
+    if np.isnan(value) or np.isnan(other):
+        return np.nan
+    return relative_change(value, other)
+
+
 def _rerun(arr, dt, **kwargs) -> float:
-    """Exponent of :func:`rosenstein` with other settings; NaN where it finds none."""
+    """Exponent of :func:`rosenstein` with other settings.
+
+    0 where the rerun detects no chaos (a real disagreement with a positive
+    estimate); NaN where it cannot run or measures nothing.
+    """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         try:
             res = rosenstein(arr, dt, **kwargs)
         except ValueError:  # too short for the setting
             return np.nan
-    return res.exponent if res.verdict.status != NO_CHAOS else np.nan
+    return res.exponent if res.verdict.status != NO_CHAOS else 0.0
