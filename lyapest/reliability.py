@@ -29,6 +29,7 @@ with itself under changes that should not move it:
 ``methods``         embedded series: relative difference from Rosenstein's ``lambda_1``
 ``separation``      scalar series: log of the pairs' final distance over the attractor's size
 ``start``           scalar series: log of the pairs' initial distance over the attractor's size
+``transient``       scalar flows: share of the first mean period left where the fit starts
 ==================  =================================================================
 
 The limits (:data:`GLOBAL_LIMITS`, :data:`SCALAR_LIMITS`) were chosen on the
@@ -98,6 +99,11 @@ GLOBAL_LIMITS = {
 SCALAR_LIMITS = {
     "dimension": (0.10, "lambda_1 moves by {value:.0%} with one more delay coordinate"),
     "halves": (0.70, "lambda_1 differs by {value:.0%} between the two halves of the series"),
+    "transient": (
+        0.75,
+        "the fit starts inside the first mean period ({value:.0%} of it still to run), where "
+        "a flow's pairs separate fast while their separation turns to the unstable direction",
+    ),
     "start": (
         -1.5,
         "the nearest neighbours start at exp({value:.1f}) of the attractor's size: too few "

@@ -366,6 +366,12 @@ def rosenstein(
     # distance at saturation over the RMS radius of the delay vectors): near 0
     # when they spread over the attractor, far below 0 when they stay close.
     checks["rise"] = float(np.max(div) - div[0])
+    if is_smooth(y) and fit_range is not None:
+        # How much of the first mean period is still ahead where the fit
+        # starts: a flow's fresh pairs separate fast while their separation
+        # turns to the unstable direction, and a slope fitted there is not
+        # lambda_1 (Moore-Spiegel at N = 5000: a fit from step 1, +1042 %).
+        checks["transient"] = float(max(0.0, 1.0 - fit_range[0] / mean_period(arr)))
     checks["separation"] = float(np.max(div) - log_radius)
     checks["start"] = float(div[0] - log_radius)
     if fit_range is None and checks["separation"] > MIN_SEPARATION_OF_CHAOS:
