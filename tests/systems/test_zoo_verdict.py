@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lyapest import SampleLyapunov, TrajectoryDataset
+from lyapest import SampleLyapunov, TrajectoryDataset, max_lyapunov
 from lyapest.reliability import RELIABLE, UNRELIABLE
 from lyapest.systems import zoo
 
@@ -63,3 +63,29 @@ def test_full_state_verdict_on_zoo_subset(name, status, rel_error):
         assert error < rel_error, (res.exponents[0], reference)
     else:
         assert error > 0.25 and res.verdict.reasons  # a bad number, and it says why
+
+
+@pytest.mark.parametrize(
+    "name, status, rel_error",
+    [
+        ("lozi", RELIABLE, 0.10),  # -5.6 %
+        # Weak chaos (lambda_1 T = 0.26): its divergence curve was cut at four
+        # mean periods as saturated, and the pairs, still e^-2 of the
+        # attractor's size apart, read as "no chaos detected". Extended, the
+        # curve shows chaos; the slope fitted from step 1 (+1042 %) is the
+        # pairs' initial transient, and the verdict says so.
+        ("moore_spiegel", UNRELIABLE, None),
+    ],
+)
+def test_scalar_verdict_on_zoo_subset(name, status, rel_error):
+    ds = zoo_series(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = max_lyapunov(ds.states[:, 0], ds.dt)
+    reference = REFERENCES[name]["exponents"][0]
+    error = abs(res.exponent - reference) / reference
+    assert res.verdict.status == status, (res.exponent, reference, res.verdict)
+    if rel_error is not None:
+        assert error < rel_error, (res.exponent, reference)
+    else:
+        assert res.exponent > 0 and res.verdict.checks["transient"] > 0.75, res.verdict
