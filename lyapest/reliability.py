@@ -88,24 +88,29 @@ GLOBAL_LIMITS = {
 }
 
 #: Check limits of the scalar maximum exponent (:func:`lyapest.max_lyapunov`).
-#: Chosen on the zoo at 100 points per period and N = 2·10^4, first coordinate
-#: (benchmarks/results/verdict/scalar.md). No limit separates good from bad
-#: there as cleanly as on the full state: with these, 8 of the 10 estimates
-#: more than 25 % off are caught (2 of them as "no chaos detected", 2 as
-#: unmeasured) and 8 of the 33 good ones flagged; the halves of the series
-#: disagree by 20-60 % on good estimates of slowly mixing flows (Thomas, Ueda),
-#: so that limit only catches gross drift. The stricter operating point
-#: (dimension 0.4) flags 4 of 33 good ones but catches only 6 of 10.
+#: Chosen on the zoo at 100 points per period and N = 5000, first coordinate
+#: (25 of the 43 estimates more than 25 % off there; the grid and the
+#: reasoning are in docs/validation.md), and held out at N = 2·10^4
+#: (benchmarks/results/verdict/scalar.md). At N = 5000 these catch 20 of the
+#: 25 bad estimates and flag none of the 18 good ones; the old limits
+#: (dimension 0.10, halves 0.70, start -1.5) caught 23 and flagged 5 of 18.
+#: One more delay coordinate moves good estimates of some flows and maps by
+#: 20-40 % (Ueda, Lorenz-84, Hénon 3-D, Gingerbreadman at N = 2·10^4), the
+#: halves of a series disagree by up to 100 % on good estimates of slowly
+#: mixing systems (Sprott J at N = 5000, Gingerbreadman at N = 2·10^4): those
+#: limits only catch gross disagreement. Pairs that start within e^-3 of the
+#: attractor's size have too few e-folds to grow (Thomas at N = 5000: -2.7,
+#: -48 %; good estimates start below -3.1).
 SCALAR_LIMITS = {
-    "dimension": (0.10, "lambda_1 moves by {value:.0%} with one more delay coordinate"),
-    "halves": (0.70, "lambda_1 differs by {value:.0%} between the two halves of the series"),
+    "dimension": (0.50, "lambda_1 moves by {value:.0%} with one more delay coordinate"),
+    "halves": (1.00, "lambda_1 differs by {value:.0%} between the two halves of the series"),
     "transient": (
         0.75,
         "the fit starts inside the first mean period ({value:.0%} of it still to run), where "
         "a flow's pairs separate fast while their separation turns to the unstable direction",
     ),
     "start": (
-        -1.5,
+        -3.0,
         "the nearest neighbours start at exp({value:.1f}) of the attractor's size: too few "
         "points for this dimension",
     ),
@@ -122,12 +127,14 @@ EMBEDDED_LIMITS = {
 }
 
 #: Pairs of a chaotic series separate until their mean log distance is within
-#: about one e-fold of the attractor's RMS radius (on the zoo: -1.1 to +0.3,
-#: but -2.7 and -2.4 for Moore-Spiegel and Sprott E); a periodic one's stay
-#: close (van der Pol, a sine: -11 and -12; a quasi-periodic sum of two sines:
-#: -3.9). Above this log ratio, "no straight stretch to fit" is not "no chaos".
-#: At -3.3 Moore-Spiegel and Sprott E would be fitted, +794 % and +299 % off
-#: (the latter passing every check): "no chaos detected" is the lesser error.
+#: about one e-fold of the attractor's RMS radius (on the zoo at 100 points
+#: per period, N = 2·10^4: -1.6 to +0.3); a periodic one's stay close (van der
+#: Pol, a sine: -11 and -12; a quasi-periodic sum of two sines: -3.9). Above
+#: this log ratio, "no straight stretch to fit" is not "no chaos". A curve
+#: still below it is extended before it is judged: the weakly chaotic
+#: Moore-Spiegel and Sprott E flows (lambda_1 T = 0.26, 0.31) reached only
+#: -2.7 and -2.4 in the four mean periods the curve used to stop at, and
+#: were reported "no chaos detected"; extended, they reach -1.6 and -0.05.
 MIN_SEPARATION_OF_CHAOS = -2.0
 
 

@@ -136,7 +136,7 @@ def test_torus_map_jacobians_where_the_displacement_wraps():
 
     A map's displacement s' - s spans the whole circle, so its wrapped value
     jumps by a period between neighbours on either side of a cut; fitted
-    before the successors were wrapped relative to each other, a tenth of
+    before the successors were wrapped relative to each other, about 7 % of
     the fits crossed such a cut and lambda_1 came out 12.6 % high (zoo, N = 2e4).
     """
     cat = systems.get("zoo.cat")
