@@ -69,11 +69,9 @@ def test_full_state_verdict_on_zoo_subset(name, status, rel_error):
     "name, status, rel_error",
     [
         ("lozi", RELIABLE, 0.10),  # -5.6 %
-        # Weak chaos (lambda_1 T = 0.26): its divergence curve was cut at four
-        # mean periods as saturated, and the pairs, still e^-2 of the
-        # attractor's size apart, read as "no chaos detected". Extended, the
-        # curve shows chaos; the slope fitted from step 1 (+1042 %) is the
-        # pairs' initial transient, and the verdict says so.
+        # Weak chaos (lambda_1 T = 0.26): the slope fitted from step 1 is the
+        # pairs' initial transient (+1066 %), which passed every other check
+        # ("reliable") before the transient check.
         ("moore_spiegel", UNRELIABLE, None),
     ],
 )
@@ -89,3 +87,19 @@ def test_scalar_verdict_on_zoo_subset(name, status, rel_error):
         assert error < rel_error, (res.exponent, reference)
     else:
         assert res.exponent > 0 and res.verdict.checks["transient"] > 0.75, res.verdict
+
+
+def test_weak_chaos_is_not_reported_as_no_chaos():
+    """Moore-Spiegel (lambda_1 T = 0.26) at N = 2e4 used to read "no chaos detected".
+
+    Its divergence curve was cut at four mean periods as saturated (its last
+    quarter rose little), with the pairs still e^-2.5 of the attractor's size
+    apart; extended, it shows the divergence. The slope fitted is still the
+    pairs' initial transient (+786 %), and the verdict says so.
+    """
+    ds = zoo_series("moore_spiegel", n=20_000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = max_lyapunov(ds.states[:, 0], ds.dt, checks=False)
+    assert res.verdict.status == UNRELIABLE and "first mean period" in str(res.verdict), res.verdict
+    assert res.exponent > 0 and res.verdict.checks["separation"] > -2.0, res.verdict
