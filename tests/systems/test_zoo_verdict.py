@@ -101,5 +101,6 @@ def test_weak_chaos_is_not_reported_as_no_chaos():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = max_lyapunov(ds.states[:, 0], ds.dt, checks=False)
-    assert res.verdict.status == UNRELIABLE and "first mean period" in str(res.verdict), res.verdict
+    assert res.verdict.status == UNRELIABLE, res.verdict
+    assert "first mean period" in str(res.verdict), res.verdict
     assert res.exponent > 0 and res.verdict.checks["separation"] > -2.0, res.verdict
