@@ -94,11 +94,13 @@ GLOBAL_LIMITS = {
 #: (benchmarks/results/verdict/scalar.md). At N = 5000 these catch 20 of the
 #: 25 bad estimates and flag none of the 18 good ones; the old limits
 #: (dimension 0.10, halves 0.70, start -1.5) caught 23 and flagged 5 of 18.
-#: One more delay coordinate moves good estimates of some flows and maps by
-#: 20-40 % (Ueda, Lorenz-84, Hénon 3-D, Gingerbreadman at N = 2·10^4), the
-#: halves of a series disagree by up to 100 % on good estimates of slowly
-#: mixing systems (Sprott J at N = 5000, Gingerbreadman at N = 2·10^4): those
-#: limits only catch gross disagreement. Pairs that start within e^-3 of the
+#: Held out at N = 2·10^4 they catch 6 of 10 and flag 3 of 33 (the old: 8 of
+#: 10 and 6 of 33). One more delay coordinate moves good estimates of some
+#: flows and maps by 20-40 % (Ueda, Lorenz-84, Hénon 3-D, Gingerbreadman at
+#: N = 2·10^4), the halves of a series disagree by up to 100 % on good
+#: estimates of slowly mixing systems (Sprott J at N = 5000; Gingerbreadman,
+#: 103 % at N = 2·10^4, is flagged): those limits only catch gross
+#: disagreement. Pairs that start within e^-3 of the
 #: attractor's size have too few e-folds to grow (Thomas at N = 5000: -2.7,
 #: -48 %; good estimates start below -3.1).
 SCALAR_LIMITS = {
