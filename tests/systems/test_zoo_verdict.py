@@ -3,9 +3,10 @@
 Four systems at 100 points per mean period and N = 5000 (the series of
 ``benchmarks/bench_zoo.py``, references from ``benchmarks/zoo_references.json``),
 full state. Measured (``benchmarks/bench_verdict.py --systems standard henon_3d
-rossler_hyperchaos chua --n 5000``): Rössler hyperchaos +2433 % and the standard
-map +36 % are flagged unreliable (neighbours / evolution step), Hénon 3-D
-(+0.4 %) and Chua (+3.6 %) are reliable.
+rossler_hyperchaos chua --n 5000``): Rössler hyperchaos +2433 % is flagged
+unreliable (neighbours / evolution step), Hénon 3-D (+0.4 %), Chua (+3.6 %)
+and the standard map are reliable (the standard map was +36 % and flagged
+before the local fits wrapped the successors relative to each other).
 """
 
 import json
@@ -16,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lyapest import SampleLyapunov, TrajectoryDataset
+from lyapest import SampleLyapunov, TrajectoryDataset, max_lyapunov
 from lyapest.reliability import RELIABLE, UNRELIABLE
 from lyapest.systems import zoo
 
@@ -46,7 +47,7 @@ def zoo_series(name: str, n: int = 5000, rate: float = 100.0):
     [
         ("henon_3d", RELIABLE, 0.02),
         ("chua", RELIABLE, 0.10),
-        ("standard", UNRELIABLE, None),  # +36 %: the torus map's bias
+        ("standard", RELIABLE, 0.05),  # was +36 % before the successors' wrap was mended
         ("rossler_hyperchaos", UNRELIABLE, None),  # +2433 %
     ],
 )
@@ -62,3 +63,44 @@ def test_full_state_verdict_on_zoo_subset(name, status, rel_error):
         assert error < rel_error, (res.exponents[0], reference)
     else:
         assert error > 0.25 and res.verdict.reasons  # a bad number, and it says why
+
+
+@pytest.mark.parametrize(
+    "name, status, rel_error",
+    [
+        ("lozi", RELIABLE, 0.10),  # -5.6 %
+        # Weak chaos (lambda_1 T = 0.26): the slope fitted from step 1 is the
+        # pairs' initial transient (+1066 %), which passed every other check
+        # ("reliable") before the transient check.
+        ("moore_spiegel", UNRELIABLE, None),
+    ],
+)
+def test_scalar_verdict_on_zoo_subset(name, status, rel_error):
+    ds = zoo_series(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = max_lyapunov(ds.states[:, 0], ds.dt)
+    reference = REFERENCES[name]["exponents"][0]
+    error = abs(res.exponent - reference) / reference
+    assert res.verdict.status == status, (res.exponent, reference, res.verdict)
+    if rel_error is not None:
+        assert error < rel_error, (res.exponent, reference)
+    else:
+        assert res.exponent > 0 and res.verdict.checks["transient"] > 0.75, res.verdict
+
+
+def test_weak_chaos_is_not_reported_as_no_chaos():
+    """Moore-Spiegel (lambda_1 T = 0.26) at N = 2e4 used to read "no chaos detected".
+
+    Its divergence curve was cut at four mean periods as saturated (its last
+    quarter rose little), with the pairs still e^-2.5 of the attractor's size
+    apart; extended, it shows the divergence. The slope fitted is still the
+    pairs' initial transient (+786 %), and the verdict says so.
+    """
+    ds = zoo_series("moore_spiegel", n=20_000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = max_lyapunov(ds.states[:, 0], ds.dt, checks=False)
+    assert res.verdict.status == UNRELIABLE, res.verdict
+    assert "first mean period" in str(res.verdict), res.verdict
+    assert res.exponent > 0 and res.verdict.checks["separation"] > -2.0, res.verdict
