@@ -201,8 +201,16 @@ class BlendedMaps:
                 "action group); decrease n_blend"
             )
 
+    #: Queries whose nearest fitted sample lies farther than this many of its
+    #: neighbourhood radii get the local fit at the query instead of the blend.
+    FAR_RADIUS = 2.0
+
     def step(self, x: np.ndarray, u: np.ndarray):
         """Blended successors and their Jacobians at a batch of queries.
+
+        Where the data are (the nearest fitted sample within :attr:`FAR_RADIUS`
+        of its neighbourhood radii) the ``n_blend`` nearest polynomials are
+        blended; farther out, the local fit at the query is used.
 
         Parameters
         ----------
@@ -223,7 +231,7 @@ class BlendedMaps:
             neighbourhood radius), in scaled units.
         """
         maps = self.maps
-        n, k = maps.state_dim_, self.n_blend
+        k = self.n_blend
         box = maps.boxsize_
         if maps.discrete_actions_:
             group = match_actions(u, maps.action_values_, "actions")
@@ -231,7 +239,43 @@ class BlendedMaps:
         else:
             group = None
             zq = to_box(np.hstack([x, u]), maps.scale_, box)
+        if not np.all(np.isfinite(zq)):
+            raise ValueError(
+                "the blended predictor reached a non-finite state; the states and "
+                "actions given must be finite"
+            )
         dist, rows = self._search.query(zq, k, group)
+        # Outside the data (the nearest fitted sample farther than FAR_RADIUS of
+        # its neighbourhood radii) a polynomial evaluated far from where it was
+        # fitted grows without bound and the iterated path overflows: there the
+        # local fit at the query itself, which stays bounded, takes over.
+        self._fit_missing(rows[:, :1])  # the nearest sample's radius decides
+        far = dist[:, 0] * self._inv_h[rows[:, 0]] > self.FAR_RADIUS
+        if np.any(far):
+            out = self._blend(x[~far], zq[~far], dist[~far], rows[~far])
+            fit = self.maps.local_fit(x[far], u[far], report=False)
+            local = (fit.prediction, fit.A, fit.degenerate, fit.relative_residual, fit.radius)
+            merged = []
+            for near_part, far_part in zip(out, local, strict=True):
+                whole = np.empty((len(x), *near_part.shape[1:]), dtype=near_part.dtype)
+                whole[~far], whole[far] = near_part, far_part
+                merged.append(whole)
+            return tuple(merged)
+        return self._blend(x, zq, dist, rows)
+
+    def _blend(self, x, zq, dist, rows):
+        """The blend at queries near the data (see :meth:`step`)."""
+        maps = self.maps
+        n = maps.state_dim_
+        box = maps.boxsize_
+        if not len(x):
+            return (
+                np.empty((0, n)),
+                np.empty((0, n, n)),
+                np.empty(0, dtype=bool),
+                np.empty(0),
+                np.empty(0),
+            )
         self._fit_missing(rows)
         # Offsets from each fitted sample to the query, wrapped on the torus.
         delta = zq[:, None, :] - self._z[rows]

@@ -185,3 +185,30 @@ def test_polynomials_are_fitted_where_used_once_and_travel_with_a_pickle(pendulu
     np.testing.assert_array_equal(copy.spectrum(states[:20]), first)
     assert copy.blend_.n_fitted_ == used  # nothing fitted twice
     np.testing.assert_array_equal(eager.spectrum(states[:20]), first)
+
+
+def test_outside_the_data_the_local_fit_takes_over():
+    # Rest-start pendulum data (|omega| below about 1.5 rad/s); queries at 12
+    # rad/s lie far outside, where a polynomial evaluated far from its sample
+    # grows without bound: the blend hands those queries to the local fit.
+    pend = systems.get("pendulum")
+    rng = np.random.default_rng(3)
+    starts = np.column_stack([rng.normal(0, 0.3, 40), rng.normal(0, 0.3, 40)])
+    ds = record(pend, starts, 200, action_scale=1.0, seed=4)
+    blend = SampleLyapunov(horizon=20, predictor="blend", on_degenerate="ignore").fit(ds)
+    local = SampleLyapunov(horizon=20, on_degenerate="ignore").fit(ds)
+    far = np.column_stack([np.linspace(-3, 3, 7), np.full(7, 12.0)])
+    u = blend.maps_.query_actions(None, len(far))
+    step = blend.blend_.step(far, u)
+    fit = local.maps_.local_fit(far, u, report=False)
+    np.testing.assert_array_equal(step[0], fit.prediction)
+    np.testing.assert_array_equal(step[1], fit.A)
+    assert np.all(np.isfinite(blend.spectrum(far)))
+    # Near the data it is the blend, not the local fit.
+    near = ds.states[:5]
+    np.testing.assert_raises(
+        AssertionError,
+        np.testing.assert_array_equal,
+        blend.blend_.step(near, u[:5])[0],
+        local.maps_.local_fit(near, u[:5], report=False).prediction,
+    )
