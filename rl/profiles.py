@@ -65,6 +65,12 @@ class LyapunovForm:
         spec); ``None``: the task's ``reward_grid``.
     online_grid : str or int, optional
         Grid of the online landscapes; ``None``: the task's ``online_grid``.
+    dataset_grid : str or int, optional
+        Grid of the dataset landscapes where it differs from ``grid``, e.g.
+        only the part of it the environment can reach: with ``"nearest"``
+        lookups and rates clipped by the environment, nodes beyond the clip
+        are never the nearest to a visited state, and the data say nothing
+        there. ``None``: ``grid``.
     horizon_seconds : float, optional
         Default horizon; ``None``: the system's ``facts.horizon_seconds``.
     landscape_params : mapping, optional
@@ -78,6 +84,7 @@ class LyapunovForm:
     method: str = "linear"
     grid: str | int | None = None
     online_grid: str | int | None = None
+    dataset_grid: str | int | None = None
     horizon_seconds: float | None = None
     landscape_params: Mapping[str, Any] = field(default_factory=dict)
 
@@ -233,6 +240,8 @@ class TaskProfile:
         form = self.lyapunov
         options: dict[str, Any] = {"method": form.method, "base": form.base}
         grid = form.online_grid if source == "online" else form.grid
+        if source == "dataset" and form.dataset_grid is not None:
+            grid = form.dataset_grid
         if grid is not None:
             options["grid"] = grid
         if form.horizon_seconds is not None:

@@ -354,7 +354,12 @@ PAPER_DOUBLE_PENDULUM = TaskProfile(
         base=2.0,
         method="nearest",
         grid=_PAPER_DP_GRID,
-        online_grid="15,theta1_dot=-4:4,theta2_dot=-4:4",  # theirs has no online source
+        # The environment clips theta2_dot at ±1, so a visited state's nearest
+        # node has |theta2_dot| <= 1: the dataset landscape needs those 11 of the
+        # 41 nodes (the same nodes, spacing 0.2), not the 30 the data never reach.
+        dataset_grid="41,theta1_dot=-4:4,theta2_dot=-1:1:11",
+        # Theirs has no online source; ours spans the rates the environment reaches.
+        online_grid="15,theta1_dot=-4:4,theta2_dot=-1:1:5",
         horizon_seconds=2.0,
         landscape_params={"integrator": "rk4", "substeps": 10},  # 200 RK4 steps of 10 ms
     ),

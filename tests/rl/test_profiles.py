@@ -172,6 +172,28 @@ def test_paper_lyapunov_reward_is_log2_at_the_nearest_grid_point(tmp_path):
     np.testing.assert_allclose(reward(off_grid), expected, rtol=1e-9)  # nearest point
 
 
+def test_paper_double_pendulum_dataset_grid_holds_every_node_a_visited_state_reads():
+    from lyapest.grid import parse_grid
+
+    profile = get_task("double_pendulum").profile("paper")
+    system = profile.make_system()
+    options = profile.lyapunov_options("dataset")
+    assert options["grid"] == profile.lyapunov.dataset_grid
+    assert profile.lyapunov_options("model")["grid"] == profile.lyapunov.grid
+    full = parse_grid(profile.lyapunov.grid, system)
+    part = parse_grid(profile.lyapunov.dataset_grid, system)
+    velocity, _ = profile.limit_arrays(system)
+    clip = velocity[system.state_names.index("theta2_dot")]
+    for name in system.state_names:
+        axis = full[name]
+        reachable = axis[np.abs(axis) <= clip + 1e-12] if name == "theta2_dot" else axis
+        np.testing.assert_allclose(part[name], reachable, atol=1e-12)
+    # A clipped rate's nearest node of the full axis is a node of the part.
+    rates = np.linspace(-clip, clip, 101)
+    nearest = full["theta2_dot"][np.abs(rates[:, None] - full["theta2_dot"]).argmin(axis=1)]
+    assert np.isin(np.round(nearest, 9), np.round(part["theta2_dot"], 9)).all()
+
+
 @pytest.mark.parametrize("name", ["pendulum", "cartpole", "double_pendulum"])
 def test_paper_datasets_are_recorded_on_the_profiles_task(name):
     from lyapest.datasets import BUILTIN, load_builtin
