@@ -36,7 +36,7 @@ from rl.landscape_cache import (
     sample_estimator_params,
 )
 from rl.rewards import LYAPUNOV_REWARDS, Reward
-from rl.trust_rewards import check_trust, grid_coverage_ratio, trust_transform
+from rl.trust_rewards import check_trust, goal_node, grid_coverage_ratio, trust_transform
 
 __all__ = ["LandscapeReward", "OnlineLandscapeReward", "InterpolationCheck"]
 
@@ -223,6 +223,8 @@ class LandscapeReward(Reward):
         trust : {"none", "cap", "shrink", "zero_outside", "optimistic"}, default="none"
             What the reward pays outside the data's coverage
             (:mod:`rl.trust_rewards`); inside, every option pays the landscape.
+            Outside, nothing pays more than the covered maximum, nor, where
+            the data cover ``system.upright``, than the landscape there.
             Applied at the grid nodes: linear interpolation between them keeps
             every bound. :meth:`direct` and :meth:`check_interpolation` still
             read the untransformed estimator.
@@ -255,26 +257,37 @@ class LandscapeReward(Reward):
         # recorded samples wait for their first use (a cached landscape needs none).
         direct = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
         direct.fit(dataset)
-        ratio = None
+        ratio = goal = None
         if trust != "none":
             ratio = grid_coverage_ratio(
                 land, dataset, direct.maps_.n_neighbors_, cache_dir=cache_dir
             )
+            if system.upright is not None:
+                goal = goal_node(land, system.upright, system.periods)
         reward = cls._from_landscape(
-            system, kind, land, grid, method, "dataset", direct, base, (ratio, trust)
+            system, kind, land, grid, method, "dataset", direct, base, (ratio, trust, goal)
         )
         reward.trust = trust
         return reward
 
     @classmethod
     def _from_landscape(
-        cls, system, kind, land, grid, method, source, estimator, base=None, trust=(None, "none")
+        cls,
+        system,
+        kind,
+        land,
+        grid,
+        method,
+        source,
+        estimator,
+        base=None,
+        trust=(None, "none", None),
     ) -> LandscapeReward:
         values = land.values("suple" if kind == "suple" else "max_le") * _unit(base)
-        ratio, option = trust
+        ratio, option, goal = trust
         if ratio is not None:
             # Once per landscape: the lookups read the transformed grid.
-            values = trust_transform(values, ratio, option)
+            values = trust_transform(values, ratio, option, goal=goal)
         interp = PeriodicGridInterpolator(land.axes, values, land.dims, system.periods, method)
         return cls(system, kind, interp, land.horizon, grid, source, estimator, base)
 

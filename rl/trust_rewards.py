@@ -22,6 +22,15 @@ largest and ``m`` the median value over the covered grid states:
                     (novelty: pulls the agent out of its data)
 ==================  =================================================================
 
+Where the data cover the task's goal (the robots' upright state: the grid node
+nearest it, :func:`goal_node`), ``M`` is at most the landscape's value there:
+no unexplored state pays more than the goal as the data estimate it. Without
+that bound a recording that reaches states of higher SuPLE than the goal's
+(the fully actuated double pendulum's rest-start data: up to 1.99 times the
+model's upright value, and the data estimate them correctly) lets every
+unexplored state pay them too. Where the goal is not covered, its value is an
+extrapolation and ``M`` stays the covered maximum.
+
 ``M`` and ``m`` are numbers of the data's own landscape, not of a model; the
 measured bound against the model's upright value, and the choice among the
 options, are in ``docs/rl.md`` ("When to trust a data-driven
@@ -41,12 +50,13 @@ import numpy as np
 
 from lyapest.atomic import atomic_path
 from lyapest.compare import Coverage
+from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
 from lyapest.landscape import Landscape
 from lyapest.validation import check_option
 from rl.landscape_cache import dataset_digest, default_cache_dir
 
-__all__ = ["TRUST_OPTIONS", "check_trust", "trust_transform", "grid_coverage_ratio"]
+__all__ = ["TRUST_OPTIONS", "check_trust", "trust_transform", "goal_node", "grid_coverage_ratio"]
 
 #: The values of the ``trust`` option, the plain landscape first.
 TRUST_OPTIONS = ("none", "cap", "shrink", "zero_outside", "optimistic")
@@ -63,7 +73,13 @@ def check_trust(trust: str) -> str:
     return check_option(trust, "trust", TRUST_OPTIONS)
 
 
-def trust_transform(values: np.ndarray, ratio: np.ndarray, trust: str) -> np.ndarray:
+def trust_transform(
+    values: np.ndarray,
+    ratio: np.ndarray,
+    trust: str,
+    *,
+    goal: tuple[int, ...] | None = None,
+) -> np.ndarray:
     """The landscape's values with the ``trust`` option applied outside coverage.
 
     Parameters
@@ -75,6 +91,11 @@ def trust_transform(values: np.ndarray, ratio: np.ndarray, trust: str) -> np.nda
         where ``<= 1``.
     trust : str
         One of :data:`TRUST_OPTIONS`.
+    goal : tuple of int, optional
+        Index into ``values`` of the task's goal (:func:`goal_node`). Where
+        the goal is covered (``ratio[goal] <= 1``), the best covered value
+        ``M`` is at most ``values[goal]`` (and the median ``m`` at most
+        ``M``); elsewhere, or without a goal, ``M`` is the covered maximum.
 
     Returns
     -------
@@ -98,6 +119,10 @@ def trust_transform(values: np.ndarray, ratio: np.ndarray, trust: str) -> np.nda
     inside = ratio <= 1.0
     if inside.any():
         top, mid = float(values[inside].max()), float(np.median(values[inside]))
+        if goal is not None and ratio[goal] <= 1.0:
+            # Leaving the data must not pay more than reaching the goal does.
+            top = min(top, float(values[goal]))
+            mid = min(mid, top)
     else:
         warnings.warn(
             "no grid state is covered by the data: the trust-aware reward is 0 "
@@ -113,6 +138,30 @@ def trust_transform(values: np.ndarray, ratio: np.ndarray, trust: str) -> np.nda
         "optimistic": np.full_like(values, top),
     }[trust]
     return np.where(inside, values, outside_value)
+
+
+def goal_node(land: Landscape, goal, periods) -> tuple[int, ...]:
+    """Index of the landscape's grid node nearest a goal state.
+
+    Parameters
+    ----------
+    land : Landscape
+    goal : array_like of shape (n,)
+        E.g. ``system.upright``; only its varied coordinates are used.
+    periods : sequence of float or None, length n
+        ``System.periods``: distances along angles are wrapped.
+
+    Returns
+    -------
+    tuple of int
+        One index per varied coordinate (an index into ``land.values(...)``).
+    """
+    goal = np.asarray(goal, dtype=float)
+    index = []
+    for d, axis in zip(land.dims, land.axes, strict=True):
+        offset = wrap_periodic((axis - goal[d])[:, None], [periods[d]])[:, 0]
+        index.append(int(np.argmin(np.abs(offset))))
+    return tuple(index)
 
 
 def grid_coverage_ratio(

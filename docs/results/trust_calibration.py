@@ -1,6 +1,8 @@
 """Calibration of the trust measures and the trust-aware rewards on the rest-start datasets.
 
-For each built-in rest-start dataset, at the RL horizon of its system:
+For each built-in rest-start dataset, at the RL horizon of its system, and
+for the authors' datasets (``-paper``: their resets, their step maps; the
+``paper`` profile's horizons, 0.4 s and 2 s):
 
 1. **Calibration** (:func:`lyapest.trust.trusted_spectrum`): fit on 80% of
    the episodes; at 1000 held-out recorded states and at 2000 states drawn
@@ -12,12 +14,18 @@ For each built-in rest-start dataset, at the RL horizon of its system:
    31⁴ cost 41 minutes a landscape here) and the model's on the same grid;
    per option, the largest value outside coverage over the model's value at
    upright, and Spearman against the model inside coverage, outside and over
-   the whole grid.
+   the whole grid; and where the bound comes from: the covered maximum, the
+   data's value at upright where upright is covered (the bound of
+   :func:`rl.trust_rewards.trust_transform` with ``goal``), the model's
+   maximum over the grid and outside coverage, and ``cap`` without the goal
+   bound (the covered maximum alone).
 
-    PYTHONPATH=. .venv/bin/python docs/results/trust_calibration.py [name ...]
+    PYTHONPATH=. .venv/bin/python docs/results/trust_calibration.py [--rewards] [name ...]
 
-Prints Markdown tables and writes ``docs/results/trust_calibration.json``.
-About 12 CPU-minutes for all four datasets (2 shared cores).
+``--rewards`` keeps the stored calibration of step 1 (it does not depend on
+the ``trust`` options) and remeasures step 2 only. Prints Markdown tables and
+writes ``docs/results/trust_calibration.json``. About 12 CPU-minutes for the
+four rest-start datasets and 10 for the three ``-paper`` ones (2 shared cores).
 """
 
 from __future__ import annotations
@@ -28,7 +36,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 from scipy.stats import spearmanr
 
@@ -46,14 +53,20 @@ from rl.landscape_cache import (
     grid_box,
     sample_estimator_params,
 )
-from rl.trust_rewards import TRUST_OPTIONS, grid_coverage_ratio, trust_transform
+from rl.trust_rewards import TRUST_OPTIONS, goal_node, grid_coverage_ratio, trust_transform
 
-#: The RL horizon of each system (docs/results/sweep_*.yaml) and the grid measured here.
+#: The paper profile's double-pendulum grid (41 points there) at 11 points.
+PAPER_DP_GRID = "11,theta1_dot=-4:4,theta2_dot=-4:4"
+#: Task, profile, the RL horizon (docs/results/sweep_*.yaml; the paper profile's
+#: own) and the grid measured here (the paper's double pendulum: its rate ranges).
 CASES = {
-    "pendulum-rest": ("pendulum", 1.0, 101),
-    "cartpole-rest": ("cartpole", 2.0, 101),
-    "double_pendulum-rest": ("double_pendulum", 1.0, 13),
-    "fully_actuated_double_pendulum-rest": ("fully_actuated_double_pendulum", 1.0, 11),
+    "pendulum-rest": ("pendulum", "physical", 1.0, 101),
+    "cartpole-rest": ("cartpole", "physical", 2.0, 101),
+    "double_pendulum-rest": ("double_pendulum", "elbow", 1.0, 13),
+    "fully_actuated_double_pendulum-rest": ("fully_actuated_double_pendulum", "physical", 1.0, 11),
+    "pendulum-paper": ("pendulum", "paper", 0.4, 41),
+    "cartpole-paper": ("cartpole", "paper", 0.4, 41),
+    "double_pendulum-paper": ("double_pendulum", "paper", 2.0, PAPER_DP_GRID),
 }
 N_HELD_OUT, N_BOX, N_BOOTSTRAP, SEED = 1000, 2000, 3, 0
 OUT = Path(__file__).with_name("trust_calibration.json")
@@ -66,14 +79,14 @@ def rho(a: np.ndarray, b: np.ndarray) -> float:
     return float(spearmanr(a, b).statistic)
 
 
-def calibrate(system, dataset, horizon: int, grid: int) -> dict:
+def calibrate(system, model_system, dataset, horizon: int, grid) -> dict:
     """Spearman of every measure against |sample - model| at held-out and box states."""
     rng = np.random.default_rng(SEED)
     order = rng.permutation(dataset.n_episodes)
     n_test = dataset.n_episodes // 5
     train, test = dataset.subset(np.sort(order[n_test:])), dataset.subset(np.sort(order[:n_test]))
     est = SampleLyapunov(**sample_estimator_params(None, horizon)).fit(train)
-    model = ModelEstimator(system, horizon).fit()
+    model = ModelEstimator(model_system, horizon).fit()
     lo, hi = grid_box(system, grid)
     sets = {
         "held_out": test.states[np.sort(rng.choice(test.n_samples, N_HELD_OUT, replace=False))],
@@ -92,22 +105,37 @@ def calibrate(system, dataset, horizon: int, grid: int) -> dict:
     return out
 
 
-def rewards(system, dataset, horizon: int, grid: int, cache: str) -> dict:
+def rewards(system, model_system, dataset, horizon: int, grid, cache: str) -> dict:
     """Per trust option: outside maximum over upright, Spearman against the model."""
     params = sample_estimator_params(None, horizon)
     data = cached_dataset_landscape(system, dataset, horizon, grid, cache_dir=cache)
-    model = cached_model_landscape(system, horizon, grid, cache_dir=cache).suple
+    model = cached_model_landscape(model_system, horizon, grid, cache_dir=cache).suple
     k = SampleLyapunov(**params).fit(dataset).maps_.n_neighbors_
     ratio = grid_coverage_ratio(data, dataset, k, cache_dir=cache)
     inside = ratio <= 1.0
-    upright = float(suple(ModelEstimator(system, horizon).fit().spectrum(system.upright)))
-    out = {"upright_model": upright, "covered_fraction": float(inside.mean()), "options": {}}
+    goal = goal_node(data, system.upright, system.periods)
+    upright = float(suple(ModelEstimator(model_system, horizon).fit().spectrum(system.upright)))
+
+    def largest_outside(v: np.ndarray) -> float:
+        return float(v[~inside].max() / upright) if (~inside).any() else float("nan")
+
+    out = {
+        "upright_model": upright,
+        "covered_fraction": float(inside.mean()),
+        "covered_max_over_upright": float(data.suple[inside].max() / upright),
+        "goal_ratio": float(ratio[goal]),
+        "goal_data_over_upright": float(data.suple[goal] / upright),
+        "model_max_over_upright": float(model.max() / upright),
+        "model_max_outside_over_upright": largest_outside(model),
+        "cap_without_goal_over_upright": largest_outside(
+            trust_transform(data.suple, ratio, "cap")
+        ),
+        "options": {},
+    }
     for trust in TRUST_OPTIONS:
-        v = trust_transform(data.suple, ratio, trust)
+        v = trust_transform(data.suple, ratio, trust, goal=goal)
         out["options"][trust] = {
-            "max_outside_over_upright": float(v[~inside].max() / upright)
-            if (~inside).any()
-            else float("nan"),
+            "max_outside_over_upright": largest_outside(v),
             "spearman_inside": rho(v[inside], model[inside]),
             "spearman_outside": rho(v[~inside], model[~inside]),
             "spearman_all": rho(v.ravel(), model.ravel()),
@@ -115,22 +143,30 @@ def rewards(system, dataset, horizon: int, grid: int, cache: str) -> dict:
     return out
 
 
-def main(names: list[str]) -> None:
-    """Measure the named datasets (all four by default) and print the tables."""
+def main(args: list[str]) -> None:
+    """Measure the named datasets (all by default) and print the tables."""
     one_thread()
+    keep_calibration = "--rewards" in args
+    names = [a for a in args if a != "--rewards"] or list(CASES)
     results = json.loads(OUT.read_text()) if OUT.exists() else {}
     with tempfile.TemporaryDirectory(prefix="trust-") as cache:
-        for name in names or list(CASES):
-            system_name, seconds, grid = CASES[name]
+        for name in names:
+            task, profile_name, seconds, grid = CASES[name]
             t0 = time.perf_counter()
-            system = gym.make(rl.tasks.get(system_name).env_id).unwrapped.system
+            profile = rl.tasks.get(task).profile(profile_name)
+            system = profile.make_system()
+            model_system = profile.landscape_system(system)
             dataset = load_builtin(name)
             horizon = seconds_to_steps(seconds, system.dt, exact=True)
+            stored = results.get(name, {}).get("calibration")
+            if not (keep_calibration and stored):
+                stored = calibrate(system, model_system, dataset, horizon, grid)
             results[name] = {
+                "profile": profile_name,
                 "horizon_seconds": seconds,
                 "grid": grid,
-                "calibration": calibrate(system, dataset, horizon, grid),
-                "rewards": rewards(system, dataset, horizon, grid, cache),
+                "calibration": stored,
+                "rewards": rewards(system, model_system, dataset, horizon, grid, cache),
             }
             results[name]["seconds"] = time.perf_counter() - t0
             print(f"{name}: {results[name]['seconds']:.0f} s", flush=True)
@@ -163,6 +199,20 @@ def print_tables(results: dict) -> None:
                 f"| {trust} | {o['max_outside_over_upright']:.2f} | {o['spearman_inside']:.3f} "
                 f"| {o['spearman_outside']:.3f} | {o['spearman_all']:.3f} |"
             )
+    print(
+        "\n| dataset | covered max / upright | upright's ratio | data at upright / upright "
+        "| model max / upright (grid) | (outside) | cap without goal | cap |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for name, r in results.items():
+        w = r["rewards"]
+        print(
+            f"| {name} | {w['covered_max_over_upright']:.2f} | {w['goal_ratio']:.2f} "
+            f"| {w['goal_data_over_upright']:.2f} | {w['model_max_over_upright']:.2f} "
+            f"| {w['model_max_outside_over_upright']:.2f} "
+            f"| {w['cap_without_goal_over_upright']:.2f} "
+            f"| {w['options']['cap']['max_outside_over_upright']:.2f} |"
+        )
 
 
 if __name__ == "__main__":
