@@ -6,12 +6,14 @@ import pytest
 from lyapest import record
 from lyapest.datasets import load_builtin
 from lyapest.estimator import ModelEstimator
+from lyapest.landscape import Landscape
 from lyapest.spectrum import suple
 from rl import tasks
 from rl.config import TrainConfig
 from rl.landscape_cache import cached_dataset_landscape
 from rl.lyapunov_rewards import LandscapeReward, OnlineLandscapeReward
-from rl.trust_rewards import TRUST_OPTIONS, grid_coverage_ratio, trust_transform
+from rl.rewards import make_reward
+from rl.trust_rewards import TRUST_OPTIONS, goal_node, grid_coverage_ratio, trust_transform
 
 
 def test_transforms_leave_covered_values_and_follow_their_formulas():
@@ -37,6 +39,111 @@ def test_transforms_leave_covered_values_and_follow_their_formulas():
         out = trust_transform(values, ratio, trust)
         np.testing.assert_allclose(out, expected[trust], rtol=1e-12, err_msg=trust)
         np.testing.assert_array_equal(out[inside], values[inside])
+
+
+def test_a_covered_goal_bounds_what_unexplored_states_pay():
+    values = np.array([1.0, 3.0, 2.0, 50.0, 0.5])
+    ratio = np.array([0.2, 1.0, 0.9, 4.0, 2.0])
+    # Goal at index 0, covered: M = min(3, 1) = 1, m = min(2, M) = 1.
+    expected = {
+        "none": values,
+        "cap": [1, 3, 2, 1, 0.5],
+        "shrink": [1, 3, 2, 1, 1 + (0.5 - 1) * np.exp(-1.0)],
+        "zero_outside": [1, 3, 2, 0, 0],
+        "optimistic": [1, 3, 2, 1, 1],
+    }
+    for trust in TRUST_OPTIONS:
+        out = trust_transform(values, ratio, trust, goal=(0,))
+        np.testing.assert_allclose(out, expected[trust], rtol=1e-12, err_msg=trust)
+    # An uncovered goal's value is an extrapolation: the covered maximum stays.
+    np.testing.assert_array_equal(
+        trust_transform(values, ratio, "cap", goal=(4,)), trust_transform(values, ratio, "cap")
+    )
+
+
+def test_goal_node_is_the_nearest_grid_node_with_angles_wrapped():
+    system = tasks.get("pendulum").make_system()
+    grid = Landscape(
+        system="pendulum",
+        parameters={},
+        state_names=system.state_names,
+        dims=(0, 1),
+        axes=(np.linspace(0.0, 2 * np.pi, 9), np.linspace(-8.0, 8.0, 5)),
+        base_state=np.zeros(2),
+        spectra=np.zeros((9, 5, 2)),
+        horizon=1,
+        dt=system.dt,
+    )
+    assert goal_node(grid, system.upright, system.periods) == (4, 2)
+    # -0.1 rad is nearest the node at 2 pi (the same angle as 0), 7 rad/s the top one.
+    assert goal_node(grid, [-0.1, 7.0], system.periods) == (8, 4)
+
+
+def test_fully_actuated_cap_holds_where_the_data_pay_more_than_upright(tmp_path):
+    # The fully actuated double pendulum's rest-start recording (first 200 of
+    # its 900 episodes here) reaches states whose SuPLE is above upright's,
+    # and the data estimate them: the covered maximum alone let 1.10 times
+    # the model's upright value (3.574 nat/s at 1 s) through outside coverage
+    # on this 3^4 grid (1.80 on 11^4, all 900 episodes). The data cover
+    # upright (coverage ratio 0.63) and pay 2.41 there, which bounds the rest.
+    system = tasks.get("fully_actuated_double_pendulum").make_system()
+    data = load_builtin("fully_actuated_double_pendulum-rest").subset(np.arange(200))
+    capped = LandscapeReward.from_dataset(
+        system, data, grid=3, horizon_seconds=1.0, cache_dir=tmp_path, trust="cap"
+    )
+    land = cached_dataset_landscape(system, data, capped.horizon, 3, cache_dir=tmp_path)
+    k = capped.estimator.maps_.n_neighbors_
+    ratio = grid_coverage_ratio(land, data, k, cache_dir=tmp_path)
+    upright = float(suple(ModelEstimator(system, capped.horizon).fit().spectrum(system.upright)))
+    assert upright == pytest.approx(3.574, abs=1e-3)
+    goal = goal_node(land, system.upright, system.periods)
+    values, inside = land.suple, ratio <= 1
+    assert ratio[goal] <= 1 and values[goal] < upright
+    assert values[inside].max() > upright  # covered states do pay more than upright
+    assert trust_transform(values, ratio, "cap")[~inside].max() > upright  # without the goal
+    paid = capped(land.states().reshape(-1, system.state_dim)).reshape(land.shape)
+    assert paid[~inside].max() <= values[goal] + 1e-12
+    np.testing.assert_allclose(paid[inside], values[inside], rtol=1e-9)
+
+
+def test_paper_profile_dataset_reward_is_capped_in_bits_at_the_nearest_node(tmp_path):
+    # The authors' form: log2 exponents read at the nearest node of a 41² grid,
+    # 0.4 s, from their pendulum recording (random rates at reset).
+    system = tasks.get("pendulum").profile("paper").make_system()
+    options = tasks.get("pendulum").profile("paper").lyapunov_options("dataset")
+    assert options["method"] == "nearest" and options["base"] == 2.0
+    plain, capped = (
+        make_reward(
+            "suple",
+            system,
+            source="dataset",
+            dataset="pendulum-paper",
+            cache_dir=tmp_path,
+            trust=trust,
+            **options,
+        )
+        for trust in ("none", "cap")
+    )
+    data = load_builtin("pendulum-paper")
+    land = cached_dataset_landscape(system, data, capped.horizon, 41, cache_dir=tmp_path)
+    k = capped.estimator.maps_.n_neighbors_
+    ratio = grid_coverage_ratio(land, data, k, cache_dir=tmp_path)
+    bits, inside = land.suple / np.log(2.0), ratio <= 1
+    goal = goal_node(land, system.upright, system.periods)
+    top = bits[inside].max() if ratio[goal] > 1 else min(bits[inside].max(), bits[goal])
+    grid = trust_transform(bits, ratio, "cap", goal=goal)
+    assert bits[~inside].max() > 5 * top  # the plain landscape's spikes
+    assert grid[~inside].max() <= top
+    # Every state reads its nearest node of the transformed grid, so the bound
+    # holds everywhere, and the cap never pays more than the plain reward.
+    rng = np.random.default_rng(0)
+    states = np.column_stack([rng.uniform(0, 2 * np.pi, 2000), rng.uniform(-8, 8, 2000)])
+    for reward, values in ((capped, grid), (plain, bits)):
+        gap = np.abs(reward(states)[:, None] - values.ravel()[None, :]).min(axis=1)
+        assert gap.max() <= 1e-12 * values.max()
+    assert (capped(states) <= plain(states)).all()
+    assert (capped(states) < plain(states)).any()
+    assert capped.base == 2.0 and "trust='cap'" in repr(capped)
 
 
 def test_no_covered_state_warns_and_pays_nothing_outside():
