@@ -23,13 +23,14 @@ largest and ``m`` the median value over the covered grid states:
 ==================  =================================================================
 
 Where the data cover the task's goal (the robots' upright state: the grid node
-nearest it, :func:`goal_node`), ``M`` is at most the landscape's value there:
-no unexplored state pays more than the goal as the data estimate it. Without
-that bound a recording that reaches states of higher SuPLE than the goal's
-(the fully actuated double pendulum's rest-start data: up to 1.99 times the
-model's upright value, and the data estimate them correctly) lets every
-unexplored state pay them too. Where the goal is not covered, its value is an
-extrapolation and ``M`` stays the covered maximum.
+nearest it, :func:`goal_node`), ``M`` is at most the landscape's value there
+(and ``m`` at most ``M``): no unexplored state pays more than the goal as the
+data estimate it. Without that bound a recording that reaches states of
+higher SuPLE than the goal's lets every unexplored state pay those: the fully
+actuated double pendulum's rest-start data reach states where the model's
+SuPLE is up to 1.99 times its upright value, estimate them well, and the
+covered maximum is 1.80 times upright. Where the goal is not covered, its
+value is an extrapolation and ``M`` stays the covered maximum.
 
 ``M`` and ``m`` are numbers of the data's own landscape, not of a model; the
 measured bound against the model's upright value, and the choice among the

@@ -1,20 +1,24 @@
 """Pictures of the trust-aware dataset SuPLE next to the model's and today's.
 
-For the double pendulum (the angles plane at zero velocities) and the
-cart-pole (pole angle and rate, the cart at rest), at the RL horizons (1 s,
-2 s), from the built-in rest-start recordings: the model's SuPLE, today's
+For the elbow-only double pendulum (the angles plane at zero velocities, and
+the first link's angle and rate), the fully actuated one (the rates plane at
+upright: its rest-start data cover every angles plane), and the cart-pole
+(pole angle and rate, the cart at rest), at the RL horizons (1 s, 2 s), from
+the built-in rest-start recordings: the model's SuPLE, today's
 dataset SuPLE (``trust="none"``), and ``trust="cap"`` and
 ``trust="optimistic"``, on one colour scale (clipped at 1.5 times the model's
 upright value: today's spikes go far beyond it); the white line is the
 coverage boundary (ratio 1).
 
-    PYTHONPATH=. .venv/bin/python docs/results/trust_landscapes.py
+    PYTHONPATH=. .venv/bin/python docs/results/trust_landscapes.py [system ...]
 
-Writes ``docs/results/trust/<system>_trust_landscapes.png``, about 3 CPU-minutes.
+Writes ``docs/results/trust/<system>_trust_landscapes.png``, about 3 CPU-minutes
+a system.
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -34,21 +38,23 @@ from lyapest.spectrum import suple
 from rl import tasks
 from rl.algorithms import one_thread
 from rl.landscape_cache import sample_estimator_params
-from rl.trust_rewards import trust_transform
+from rl.trust_rewards import goal_node, trust_transform
 
 CASES = {
     "double_pendulum": (1.0, (("theta1", "theta2"), ("theta1", "theta1_dot")), 61),
+    "fully_actuated_double_pendulum": (1.0, (("theta1_dot", "theta2_dot"),), 61),
     "cartpole": (2.0, (("theta", "theta_dot"),), 61),
 }
 SHOWN = ("none", "cap", "optimistic")
 OUT = Path(__file__).with_name("trust")
 
 
-def main() -> None:
-    """Draw one figure per system, a row of four panels per plane."""
+def main(names: list[str]) -> None:
+    """Draw one figure per named system (all by default), a row of four panels per plane."""
     one_thread()
     OUT.mkdir(exist_ok=True)
-    for name, (seconds, pairs, n) in CASES.items():
+    for name in names or list(CASES):
+        seconds, pairs, n = CASES[name]
         system = tasks.get(name).make_system()
         data = load_builtin(f"{name}-rest")
         horizon = seconds_to_steps(seconds, system.dt, exact=True)
@@ -80,7 +86,10 @@ def draw_plane(system, data, est, horizon, pair, n, axes, vmax):
     states = sample.states().reshape(-1, system.state_dim)
     ratio = Coverage(data, est.maps_.n_neighbors_).ratio(states).reshape(sample.shape)
     panels = {"model": model.suple}
-    panels |= {f"data, trust={t!r}": trust_transform(sample.suple, ratio, t) for t in SHOWN}
+    goal = goal_node(sample, system.upright, system.periods)
+    panels |= {
+        f"data, trust={t!r}": trust_transform(sample.suple, ratio, t, goal=goal) for t in SHOWN
+    }
     x, y = model.axes
     for ax, (title, values) in zip(axes, panels.items(), strict=True):
         mesh = ax.pcolormesh(x, y, values.T, vmin=0, vmax=vmax, cmap="viridis", shading="auto")
@@ -93,10 +102,11 @@ def draw_plane(system, data, est, horizon, pair, n, axes, vmax):
     axes[0].set_ylabel(coordinate_label(system, pair[1]))
     print(
         f"{system.name} {pair}: model max {model.suple.max():.2f}, data max "
-        f"{sample.suple.max():.2f}, covered {np.mean(ratio <= 1):.1%}"
+        f"{sample.suple.max():.2f}, covered {np.mean(ratio <= 1):.1%}, upright's ratio "
+        f"{ratio[goal]:.2f}, data there {sample.suple[goal]:.2f}"
     )
     return mesh
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])
