@@ -174,44 +174,66 @@ def main(args: list[str]) -> None:
     print_tables(results)
 
 
+def _cell(x: float, digits: int) -> str:
+    return "—" if np.isnan(x) else f"{x:.{digits}f}"
+
+
+def _grid_label(name: str) -> str:
+    """``101²``, ``13⁴``: points per varied coordinate, and how many are varied."""
+    task, profile, _, grid = CASES[name]
+    system = rl.tasks.get(task).profile(profile).make_system()
+    varied = len(set(system.state_names) - set(system.facts.invariant_coordinates))
+    return f"{str(grid).split(',')[0]}{'²' if varied == 2 else '⁴'}"
+
+
 def print_tables(results: dict) -> None:
-    """The two Markdown tables of docs/rl.md."""
+    """The three Markdown tables of docs/rl.md, in the order of :data:`CASES`."""
+    names = [n for n in CASES if n in results]
     measures = ("start_ratio", "path_ratio", "relative_residual", "radius", "bootstrap")
-    print("\n| dataset | states | covered | median error | " + " | ".join(measures) + " |")
-    print("|---|---|---|---|" + "---|" * len(measures))
-    for name, r in results.items():
-        for where, c in r["calibration"].items():
-            cells = " | ".join(f"{c['spearman'][m]:.2f}" for m in measures)
+    print(
+        "\n| dataset | states | covered | median error (nat/s) | "
+        + " | ".join(f"`{m}`" for m in measures)
+        + " |"
+    )
+    print("| --- | --- | ---: | ---: |" + " ---: |" * len(measures))
+    for name in names:
+        for where in ("held_out", "box"):
+            c = results[name]["calibration"][where]
+            cells = " | ".join(_cell(c["spearman"][m], 2) for m in measures)
+            label = "held-out" if where == "held_out" else "box"
             print(
-                f"| {name} | {where} ({c['n_states']}) | {c['covered_fraction']:.0%} | "
+                f"| `{name}` | {label} ({c['n_states']}) | {c['covered_fraction']:.0%} | "
                 f"{c['median_error']:.2f} | {cells} |"
             )
     print(
-        "\n| dataset (grid) | upright | covered | trust | max outside / upright | "
-        "Spearman inside | outside | all |"
+        "\n| dataset (grid) | model upright (nat/s) | grid covered | `trust` | "
+        "max outside / upright | Spearman inside | outside | whole grid |"
     )
-    print("|---|---|---|---|---|---|---|---|")
-    for name, r in results.items():
-        w = r["rewards"]
-        for trust, o in w["options"].items():
+    print("| --- | ---: | ---: | --- | ---: | ---: | ---: | ---: |")
+    for name in names:
+        w = results[name]["rewards"]
+        for k, trust in enumerate(TRUST_OPTIONS):
+            o = w["options"][trust]
+            label = f"`{name}` ({_grid_label(name)})" if k == 0 else ""
             print(
-                f"| {name} ({r['grid']}) | {w['upright_model']:.2f} | {w['covered_fraction']:.1%} "
-                f"| {trust} | {o['max_outside_over_upright']:.2f} | {o['spearman_inside']:.3f} "
-                f"| {o['spearman_outside']:.3f} | {o['spearman_all']:.3f} |"
+                f"| {label} | {w['upright_model']:.2f} | {w['covered_fraction']:.1%} "
+                f"| `{trust}` | {_cell(o['max_outside_over_upright'], 2)} "
+                f"| {_cell(o['spearman_inside'], 3)} | {_cell(o['spearman_outside'], 3)} "
+                f"| {_cell(o['spearman_all'], 3)} |"
             )
     print(
-        "\n| dataset | covered max / upright | upright's ratio | data at upright / upright "
-        "| model max / upright (grid) | (outside) | cap without goal | cap |"
+        "\n| dataset | covered max / upright | upright's coverage ratio | data at upright "
+        "/ upright | model max / upright: grid | outside | `cap` without goal | `cap` |"
     )
-    print("|---|---|---|---|---|---|---|---|")
-    for name, r in results.items():
-        w = r["rewards"]
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for name in names:
+        w = results[name]["rewards"]
         print(
-            f"| {name} | {w['covered_max_over_upright']:.2f} | {w['goal_ratio']:.2f} "
+            f"| `{name}` | {w['covered_max_over_upright']:.2f} | {w['goal_ratio']:.2f} "
             f"| {w['goal_data_over_upright']:.2f} | {w['model_max_over_upright']:.2f} "
-            f"| {w['model_max_outside_over_upright']:.2f} "
-            f"| {w['cap_without_goal_over_upright']:.2f} "
-            f"| {w['options']['cap']['max_outside_over_upright']:.2f} |"
+            f"| {_cell(w['model_max_outside_over_upright'], 2)} "
+            f"| {_cell(w['cap_without_goal_over_upright'], 3)} "
+            f"| {_cell(w['options']['cap']['max_outside_over_upright'], 3)} |"
         )
 
 
