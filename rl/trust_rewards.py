@@ -45,6 +45,7 @@ import hashlib
 import os
 import warnings
 import zipfile
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -104,6 +105,12 @@ def trust_transform(
         A new array of the shape of ``values``; equal to it wherever
         ``ratio <= 1``.
 
+    Raises
+    ------
+    ValueError
+        If ``trust`` is unknown, ``ratio`` has another shape than ``values``,
+        or ``goal`` does not index one node of the grid.
+
     Warns
     -----
     UserWarning
@@ -115,6 +122,11 @@ def trust_transform(
     ratio = np.asarray(ratio, dtype=float)
     if ratio.shape != values.shape:
         raise ValueError(f"ratio has shape {ratio.shape}, values {values.shape}: they must match")
+    if goal is not None and len(goal) != values.ndim:
+        raise ValueError(
+            f"goal={goal!r} must index one node of the {values.ndim}-D grid "
+            "(rl.trust_rewards.goal_node gives it)"
+        )
     if trust == "none":
         return values.copy()
     inside = ratio <= 1.0
@@ -141,7 +153,9 @@ def trust_transform(
     return np.where(inside, values, outside_value)
 
 
-def goal_node(land: Landscape, goal, periods) -> tuple[int, ...]:
+def goal_node(
+    land: Landscape, goal: Sequence[float] | np.ndarray, periods: Sequence[float | None]
+) -> tuple[int, ...]:
     """Index of the landscape's grid node nearest a goal state.
 
     Parameters

@@ -59,6 +59,8 @@ def test_a_covered_goal_bounds_what_unexplored_states_pay():
     np.testing.assert_array_equal(
         trust_transform(values, ratio, "cap", goal=(4,)), trust_transform(values, ratio, "cap")
     )
+    with pytest.raises(ValueError, match=r"goal=\(0, 1\) must index one node of the 1-D grid"):
+        trust_transform(values, ratio, "cap", goal=(0, 1))
 
 
 def test_goal_node_is_the_nearest_grid_node_with_angles_wrapped():
