@@ -66,6 +66,11 @@ def main(name: str) -> None:
     out = ~inside
     if out.any():
         ratios = np.quantile(start[out], [0, 0.5, 1]).round(2)
+        # On a face of the grid box: an end value of a coordinate that is not an angle.
+        ends = [d for d in model_land.dims if system.periods[d] is None]
+        lo, hi = states[:, ends].min(axis=0), states[:, ends].max(axis=0)
+        face = np.any((states[:, ends] == lo) | (states[:, ends] == hi), axis=1)
+        print(f"outside on a face of the grid box (rates, cart): {face[out].mean():.1%}")
         agree = np.median(values[out] / np.maximum(model[out], 1e-12))
         print(
             f"outside ({out.sum()}): start ratio min, median, max {ratios}; data / model median "
