@@ -592,12 +592,17 @@ class LocalLinearMaps(BaseEstimator):
         design = polynomial_features(unit, self.order)  # (batch, k, p - 1), no intercept column
 
         # Target: successor relative to the query, s'_j - s_q, wrapped piecewise.
-        target = self._displacement[idx] + dz[..., :n] * self.scale_[:n]
-        # A map's displacement spans the circle, so its wrap jumps by a period
-        # between neighbours on either side of a cut; the successors themselves
-        # lie close together: wrap them relative to the nearest neighbour's.
+        # A map's displacement s'_j - s_j can span the circle, so its wrap jumps
+        # by a period between neighbours on either side of a cut, while the
+        # neighbours' displacements differ little: wrap them relative to the
+        # nearest neighbour's. The offsets s_j - s_q stay wrapped about the
+        # query, so a neighbourhood wider than half a period keeps its shape.
+        displacement = self._displacement[idx]
         if np.any(self.periods_ > 0):
-            target = target[:, :1, :] + self._wrap_diff(target - target[:, :1, :])
+            displacement = displacement[:, :1, :] + self._wrap_diff(
+                displacement - displacement[:, :1, :]
+            )
+        target = displacement + dz[..., :n] * self.scale_[:n]
         weights = KERNELS[self.kernel](np.minimum(dist / (h[:, None] * (1 + 1e-12)), 1.0))
         weights = np.where(radius[:, None] > 0, weights, 1.0)
         omega = weights / weights.sum(axis=1, keepdims=True)

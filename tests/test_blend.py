@@ -116,14 +116,9 @@ def test_discrete_actions_blend_within_their_action_value():
     model = suple(model_spectrum(system, held, 5, action=np.zeros(1)))
     rho_local = spearmanr(suple(local.spectrum(held)), model).statistic
     rho_blend = spearmanr(suple(blend.spectrum(held)), model).statistic
-    # Measured: local fit 0.967, blend 0.962. Before the local fits wrapped
-    # the neighbours' successors relative to the nearest one's (the torus-map
-    # fix) the blend had 0.974: the fix moves its SuPLE at 7 of the 300 states,
-    # at two from 1.81 and 1.88 to 2.83 and 2.97 (model 1.87 and 1.40 1/s). At
-    # this 0.2-s step, with rates up to 18 rad/s, one step can turn an angle by
-    # more than half a period, where no wrapping rule is safe.
+    # Measured: local fit 0.967, blend 0.974.
     assert rho_local >= 0.95
-    assert rho_blend >= 0.95
+    assert rho_blend >= rho_local - 0.005
     with pytest.raises(ValueError, match="action"):
         blend.spectrum(held[:2], action=[0.5])
 

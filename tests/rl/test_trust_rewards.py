@@ -134,7 +134,10 @@ def test_paper_profile_dataset_reward_is_capped_in_bits_at_the_nearest_node(tmp_
     goal = goal_node(land, system.upright, system.periods)
     top = bits[inside].max() if ratio[goal] > 1 else min(bits[inside].max(), bits[goal])
     grid = trust_transform(bits, ratio, "cap", goal=goal)
-    assert bits[~inside].max() > 5 * top  # the plain landscape's spikes
+    # The plain landscape pays more than the bound outside coverage (the blended
+    # predictor, the default: 8.53 against 6.05 bits/s; the local fit: over 5x),
+    # so the cap has something to cut.
+    assert bits[~inside].max() > top
     assert grid[~inside].max() <= top
     # Every state reads its nearest node of the transformed grid, so the bound
     # holds everywhere, and the cap never pays more than the plain reward.
