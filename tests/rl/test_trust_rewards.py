@@ -134,9 +134,10 @@ def test_paper_profile_dataset_reward_is_capped_in_bits_at_the_nearest_node(tmp_
     goal = goal_node(land, system.upright, system.periods)
     top = bits[inside].max() if ratio[goal] > 1 else min(bits[inside].max(), bits[goal])
     grid = trust_transform(bits, ratio, "cap", goal=goal)
-    # The plain landscape pays more than the bound outside coverage (the blended
-    # predictor, the default: 8.53 against 6.05 bits/s; the local fit: over 5x),
-    # so the cap has something to cut.
+    # The plain landscape pays more than the bound outside coverage, so the cap
+    # has something to cut: 8.53 against 6.05 bits/s with the blended predictor
+    # (the default; these outside states lie near the data, where the blend
+    # applies), over 5x with the per-state local fit.
     assert bits[~inside].max() > top
     assert grid[~inside].max() <= top
     # Every state reads its nearest node of the transformed grid, so the bound
@@ -180,9 +181,9 @@ def pendulum_rewards(request, tmp_path_factory):
 
 def test_outside_coverage_no_state_pays_more_than_the_model_upright(pendulum_rewards):
     # pendulum-rest at 1 s on 41²: outside coverage the plain landscape pays up
-    # to 20x the model's upright SuPLE (3.63 nat/s) with the per-state local fit,
-    # 1.3x with the blended maps (which extrapolate more tamely); capped, at
-    # most upright's value with either.
+    # to 13x the model's upright SuPLE (3.63 nat/s), with either predictor (far
+    # from the data the blend hands over to the local fit); capped, at most
+    # upright's value.
     system, data, plain, capped, cache, params = pendulum_rewards
     upright = float(suple(ModelEstimator(system, 10).fit().spectrum(system.upright)))
     interp = plain.interpolator
@@ -194,8 +195,7 @@ def test_outside_coverage_no_state_pays_more_than_the_model_upright(pendulum_rew
     ratio = grid_coverage_ratio(land, data, k, cache_dir=cache).ravel()
     outside = ratio > 1
     assert 0.01 < np.mean(~outside) < 0.5
-    spike = 10 if params["predictor"] == "local_fit" else 1
-    assert plain(grid)[outside].max() > spike * upright
+    assert plain(grid)[outside].max() > 10 * upright
     assert capped(grid)[outside].max() <= upright
     np.testing.assert_allclose(capped(grid)[~outside], plain(grid)[~outside], rtol=1e-12)
     assert capped.trust == "cap" and "trust='cap'" in repr(capped)
