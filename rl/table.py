@@ -88,6 +88,10 @@ class RunRow:
         CPU time of the training process (``train_cpu_seconds``), s; None for
         runs written before it was recorded. Landscapes computed before
         training (and cached) are not in it.
+    source : str
+        The run's ``source`` (``"model"``, ``"dataset"`` or ``"online"``;
+        ``"model"`` for task rewards too, as :class:`rl.config.TrainConfig`
+        records it); empty for runs without one.
     """
 
     path: Path
@@ -104,6 +108,7 @@ class RunRow:
     curve: list[dict]
     profile: str = "physical"
     cpu_seconds: float | None = None
+    source: str = ""
 
     @property
     def group(self) -> str:
@@ -173,6 +178,7 @@ def _row(path: Path) -> RunRow:
             curve=list(result["evaluations"]),
             profile=str(config.get("profile") or _legacy_profile(config["system"])),
             cpu_seconds=_optional_float(result.get("train_cpu_seconds")),
+            source=str(config.get("source") or ""),
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise ValueError(f"{path} is not a result of suple train ({exc!r})") from None
@@ -258,7 +264,7 @@ def compute_note(rows: Sequence[RunRow]) -> str:
     if not timed:
         return "Training compute: not recorded by these runs."
     total = sum(r.cpu_seconds for r in timed) / 3600
-    online = sum(r.cpu_seconds for r in timed if "-online" in r.label) / 3600
+    online = sum(r.cpu_seconds for r in timed if r.source == "online") / 3600
     untimed = len(rows) - len(timed)
     return (
         f"Training compute: {total:.2f} CPU-hours over {len(timed)} run(s)"

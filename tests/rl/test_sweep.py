@@ -263,6 +263,7 @@ def test_the_cli_narrows_a_sweep_and_names_what_is_not_in_it(tmp_path, capsys):
 
 # -- the table against known numbers ----------------------------------------------------------
 def row(label, errors, success, seed=0, curve=(), random_reset=False, cpu_seconds=None):
+    source = label.split("-")[1].split("+")[0] if label.startswith(("suple-", "maxle-")) else ""
     errors = np.asarray(errors, dtype=float)
     return RunRow(
         path=Path("r"),
@@ -278,6 +279,7 @@ def row(label, errors, success, seed=0, curve=(), random_reset=False, cpu_second
         steps_per_second=100.0,
         curve=[{"step": step, "success_rate": rate} for step, rate in curve],
         cpu_seconds=cpu_seconds,
+        source=source,
     )
 
 
