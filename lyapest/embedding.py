@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from lyapest.reliability import looks_like_flow
 from lyapest.validation import nonnegative_int, positive_float, positive_int
 
 __all__ = [
@@ -540,6 +541,7 @@ def choose_embedding(
     max_dim: int = 10,
     method: str = "fnn",
     fnn_threshold: float = 0.01,
+    fnn_fallback: float = 0.05,
     cao_threshold: float = 0.95,
     theiler: int | None = None,
 ) -> EmbeddingChoice:
@@ -549,14 +551,27 @@ def choose_embedding(
     ----------
     x : array_like of shape (N,)
     lag : int, optional
-        Delay in samples; default :func:`mutual_information_lag`.
+        Delay in samples. Default :func:`mutual_information_lag` for a series
+        whose consecutive samples lie close together (a finely sampled flow,
+        :func:`lyapest.reliability.looks_like_flow`), and 1 for one whose
+        samples jump across the attractor (a map, or a coarsely sampled flow):
+        a delay unfolds oversampled data, and a map's iterates are not
+        oversampled. On the benchmark zoo's maps the mutual information's
+        first minimum gave delays of 5 to 77 iterations (minima of its
+        noise), and Rosenstein's method then found no chaos on five of them.
     dim : int, optional
         Dimension; default the smallest ``m`` whose false-neighbour fraction
-        is below ``fnn_threshold`` (``method="fnn"``) or whose ``E1(m)``
-        exceeds ``cao_threshold`` (``method="cao"``); ``max_dim`` if none does.
+        is below ``fnn_threshold`` (``method="fnn"``), else the smallest below
+        ``fnn_fallback``, or whose ``E1(m)`` exceeds ``cao_threshold``
+        (``method="cao"``); ``max_dim`` if none does.
     max_dim : int, default=10
     method : {"fnn", "cao"}, default="fnn"
     fnn_threshold : float, default=0.01
+    fnn_fallback : float, default=0.05
+        A series with discontinuities (an angle cut at 2 pi, a piecewise map)
+        keeps a floor of false neighbours in every dimension: on the zoo's
+        torus maps 1-5 %, so ``fnn_threshold`` alone gave ``max_dim`` (10)
+        where 2 is right.
     cao_threshold : float, default=0.95
     theiler : int, optional
         Theiler window in samples; default the mean period.
@@ -569,7 +584,9 @@ def choose_embedding(
     if method not in ("fnn", "cao"):
         raise ValueError(f"method={method!r} must be 'fnn' or 'cao'")
     theiler = _default_theiler(arr) if theiler is None else nonnegative_int(theiler, "theiler")
-    lag = mutual_information_lag(arr) if lag is None else positive_int(lag, "lag")
+    if lag is None:
+        lag = mutual_information_lag(arr) if looks_like_flow(arr[:, None]) else 1
+    lag = positive_int(lag, "lag")
     max_dim = positive_int(max_dim, "max_dim")
     if dim is not None:
         return EmbeddingChoice(lag, positive_int(dim, "dim"), theiler, "given", np.empty(0))
@@ -580,6 +597,8 @@ def choose_embedding(
             arr, lag, max_dim, theiler=theiler, stop_below=fnn_threshold
         )
         hit = np.flatnonzero(stat < fnn_threshold)
+        if not hit.size:
+            hit = np.flatnonzero(stat < fnn_fallback)
     else:
         stat = cao_dimension(arr, lag, max_dim, theiler=theiler)[0]
         hit = np.flatnonzero(stat > cao_threshold)

@@ -30,6 +30,7 @@ with itself under changes that should not move it:
 ``separation``      scalar series: log of the pairs' final distance over the attractor's size
 ``start``           scalar series: log of the pairs' initial distance over the attractor's size
 ``transient``       scalar flows: share of the first mean period left where the fit starts
+``after_fit``       scalar series: share of the curve's rise still to come after the fit
 ==================  =================================================================
 
 The limits (:data:`GLOBAL_LIMITS`, :data:`SCALAR_LIMITS`) were chosen on the
@@ -110,6 +111,11 @@ SCALAR_LIMITS = {
         0.75,
         "the fit starts inside the first mean period ({value:.0%} of it still to run), where "
         "a flow's pairs separate fast while their separation turns to the unstable direction",
+    ),
+    "after_fit": (
+        0.40,
+        "the divergence curve rises another {value:.0%} of its rise after the fit range: the "
+        "fitted stretch is not the stage that ends in saturation",
     ),
     "start": (
         -3.0,

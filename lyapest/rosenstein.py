@@ -53,8 +53,16 @@ from lyapest.validation import positive_float, positive_int
 
 __all__ = ["rosenstein", "max_lyapunov", "linear_region", "RosensteinResult"]
 
-#: Bands of local slopes (relative half-widths) tried in turn for the fit range.
-FIT_TOLERANCES = (0.1, 0.2, 0.3)
+#: The fit range's rules, for a flow and for a map: bands of local slopes
+#: (relative half-widths) tried in turn, local slopes over this fraction of
+#: a mean period (at least one sample). A map's were chosen on the benchmark
+#: zoo at N = 5000 (docs/validation.md: 15 of 16 maps within 25 % against 11
+#: with a flow's rules, and 15 of 16 at N = 2e4), a +-30 % band alone takes in
+#: the first step of saturation (Henon at N = 5000: -5.8 % against -4.1 %). A
+#: flow's are unchanged: the map's, with a start a quarter period in, gave 17
+#: of 27 flows at N = 5000 against 12, but 19 at N = 2e4 against 20.
+FIT_TOLERANCES = {"flow": (0.1, 0.2, 0.3), "map": (0.2, 0.3)}
+SLOPE_WINDOW = {"flow": 0.5, "map": 0.25}
 
 
 @dataclass(frozen=True)
@@ -239,8 +247,9 @@ def rosenstein(
     fit_range : (int, int), optional
         ``(start, stop)`` steps to fit the slope over; default the longest
         stretch of nearly constant slope (:func:`linear_region`, local slopes
-        over half a mean period, within ±10 %) that starts after step 0 and
-        in the lower half of the curve's rise.
+        over half a mean period for a flow and a quarter for a map, in the
+        bands of :data:`FIT_TOLERANCES`) that starts after step 0 and in the
+        lower half of the curve's rise.
     subsample : bool, optional
         Refine each neighbour to the closest point between two samples of its
         orbit (removes a separation along the flow that never grows). Default:
@@ -332,20 +341,19 @@ def rosenstein(
             subsample,
         )
     if fit_range is None:
-        # Local slopes over half a mean period average out the orbit's own
-        # oscillation (a flow), and are 1-2 steps for a map. Step 0 is left
-        # out: a fresh pair's separation is not yet along the unstable
-        # direction. The exponential stage starts in the lower half of the
-        # curve's rise; a stretch that starts higher up is the slow approach
-        # to saturation, however straight (short series show long ones).
-        # A curve that bends more than the ±10 % band (the double scroll's
-        # oscillating separations) gets a wider band before giving up; how
-        # wide it had to be is a check of the verdict.
+        # Step 0 is left out: a fresh pair's separation is not yet along the
+        # unstable direction. The exponential stage starts in the lower half
+        # of the curve's rise; a stretch that starts higher up is the slow
+        # approach to saturation, however straight (short series show long
+        # ones). A curve that bends more than the narrowest band (the double
+        # scroll's oscillating separations) gets a wider one before giving up.
+        # How wide the band had to be is recorded with the checks.
+        kind = "flow" if is_smooth(y) else "map"
         half = div[0] + 0.5 * (np.max(div) - div[0])
-        for tol in FIT_TOLERANCES:
+        for tol in FIT_TOLERANCES[kind]:
             region = linear_region(
                 div[1:],
-                window=max(1, round(0.5 * mean_period(arr))),
+                window=max(1, round(SLOPE_WINDOW[kind] * mean_period(arr))),
                 tol=tol,
                 max_start=int(np.argmax(div[1:] > half)),
             )
@@ -372,6 +380,11 @@ def rosenstein(
         # turns to the unstable direction, and a slope fitted there is not
         # lambda_1 (Moore-Spiegel at N = 5000: a fit from step 1, +1042 %).
         checks["transient"] = float(max(0.0, 1.0 - fit_range[0] / mean_period(arr)))
+    if fit_range is not None and checks["rise"] > 0:
+        # Share of the curve's rise still to come after the fit: near 0 when
+        # the fitted stage runs into saturation, large when the curve rises
+        # again after it (a weak flow's initial jump fitted: Moore-Spiegel).
+        checks["after_fit"] = float((np.max(div) - div[fit_range[1] - 1]) / checks["rise"])
     checks["separation"] = float(np.max(div) - log_radius)
     checks["start"] = float(div[0] - log_radius)
     if fit_range is None and checks["separation"] > MIN_SEPARATION_OF_CHAOS:

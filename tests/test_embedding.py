@@ -180,6 +180,30 @@ def test_choose_embedding(henon_x, lorenz_x):
     assert choose_embedding(lorenz_x[0], dim=5, lag=7).dim == 5
 
 
+def _zoo_first_coordinate(name, n=5000, transient=1000):
+    s = systems.get(f"zoo.{name}")
+    return s.wrap(s.rollout(s.typical_state, n_steps=n + transient)[transient:])[:, 0]
+
+
+@pytest.mark.parametrize("name, mi_lag", [("duffing_map", 42), ("burgers", 12)])
+def test_choose_embedding_gives_a_map_lag_one(name, mi_lag):
+    """A map's iterates are not oversampled: the delay is 1, not a minimum of the MI's noise."""
+    x = _zoo_first_coordinate(name)
+    assert mutual_information_lag(x) == mi_lag  # the premise: a spurious first minimum
+    choice = choose_embedding(x)
+    assert (choice.lag, choice.dim) == (1, 2)
+
+
+@pytest.mark.parametrize("name", ["cat", "standard"])
+def test_choose_embedding_fnn_fallback_on_an_angle_cut_at_two_pi(name):
+    """An angle taken mod 2 pi keeps a floor of false neighbours in every dimension."""
+    x = _zoo_first_coordinate(name)
+    choice = choose_embedding(x)
+    assert np.all(choice.statistic[1:] >= 0.01)  # the premise: no dimension below 1 %
+    assert choice.dim == 2 and choice.statistic[1] < 0.05
+    assert choose_embedding(x, fnn_fallback=0.01).dim == 10  # the old rule: max_dim
+
+
 def test_choose_embedding_bad_method(henon_x):
     with pytest.raises(ValueError, match="method='pca' must be 'fnn' or 'cao'"):
         choose_embedding(henon_x[0], method="pca")

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from lyapest import SampleLyapunov, TrajectoryDataset, max_lyapunov
-from lyapest.reliability import RELIABLE, UNRELIABLE
+from lyapest.reliability import RELIABLE, SCALAR_LIMITS, UNRELIABLE
 from lyapest.systems import zoo
 
 REFERENCES = json.loads(
@@ -104,3 +104,45 @@ def test_weak_chaos_is_not_reported_as_no_chaos():
     assert res.verdict.status == UNRELIABLE, res.verdict
     assert "first mean period" in str(res.verdict), res.verdict
     assert res.exponent > 0 and res.verdict.checks["separation"] > -2.0, res.verdict
+
+
+@pytest.mark.parametrize(
+    "name, rel_error",
+    [
+        # Both read "unreliable" with exponent NaN before the map rules of
+        # choose_embedding: delays of 77 and 12 iterations (minima of the
+        # mutual information's noise) and dimension 10.
+        ("duffing_map", 0.20),  # -14.5 %
+        ("burgers", 0.20),  # -12.6 %
+        # Its angle cut at 2 pi kept 2-4 % false neighbours in every
+        # dimension, so the dimension was 10 (-88 %).
+        ("standard", 0.05),  # -0.5 %
+    ],
+)
+def test_scalar_path_on_maps_it_used_to_miss(name, rel_error):
+    ds = zoo_series(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = max_lyapunov(ds.states[:, 0], ds.dt)
+    reference = REFERENCES[name]["exponents"][0]
+    assert (res.dim, res.lag) == (2, 1)
+    assert res.verdict.status == RELIABLE, res.verdict
+    assert abs(res.exponent - reference) / reference < rel_error, (res.exponent, reference)
+
+
+def test_a_fit_the_curve_outgrows_is_flagged():
+    """Sprott E (lambda_1 T = 0.31) at N = 2e4: the fit ends where the curve rises again.
+
+    Its slope is fitted to a stretch after the pairs' initial jump that the
+    curve leaves for a second, slower rise (-48 %); about half of the curve's
+    rise comes after the fit, which the after_fit check reports.
+    """
+    ds = zoo_series("sprott_e", n=20_000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = max_lyapunov(ds.states[:, 0], ds.dt, checks=False)
+    reference = REFERENCES["sprott_e"]["exponents"][0]
+    assert abs(res.exponent - reference) / reference > 0.25  # the premise: a bad estimate
+    assert res.verdict.status == UNRELIABLE
+    assert res.verdict.checks["after_fit"] > SCALAR_LIMITS["after_fit"][0]
+    assert "after the fit range" in str(res.verdict)
