@@ -38,6 +38,7 @@ from lyapest.embedding import (
     mutual_information_lag,
 )
 from lyapest.estimator import ModelEstimator, SpectrumDiagnostics, SpectrumEstimator
+from lyapest.evolution_steps import choose_evolution_steps
 from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
 from lyapest.local_maps import LocalFit, LocalLinearMaps
 from lyapest.minari import from_minari
@@ -72,6 +73,7 @@ __all__ = [
     "LocalLinearMaps",
     "LocalFit",
     "SampleLyapunov",
+    "choose_evolution_steps",
     "AlongSpectra",
     "SampleGlobalSpectrum",
     "CoordinateError",

@@ -211,7 +211,10 @@ class SampleLyapunov(BaseEstimator):
         0.3% and ``lambda_3`` within 37%, 1.7%, 0.15%.
     evolution_steps : int, default=1
         Steps per local map (Sano–Sawada evolution time); the spectra use
-        products of ``evolution_steps``-step Jacobians.
+        products of ``evolution_steps``-step Jacobians. For a finely sampled
+        flow, :func:`lyapest.choose_evolution_steps` picks about a fortieth
+        of a mean period (one-step maps put Chen's λ1 43 % low at 200 points
+        per period).
     theiler_window : int, optional, default=0
         Same-episode samples at most this many steps from a recorded query are
         not its neighbours (0: only the sample itself).

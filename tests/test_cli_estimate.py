@@ -71,3 +71,14 @@ def test_estimate_accepts_a_builtin_dataset_name(capsys):
     assert "\nverdict: " in text
     assert main(["estimate", "no-such-data"]) == 1
     assert "nor a built-in dataset (pendulum-rest, " in capsys.readouterr().err
+
+
+def test_estimate_evolution_steps_auto(tmp_path, capsys):
+    """Lorenz at dt = 0.01 (z's mean period 77 samples): auto picks 2-step maps."""
+    lorenz = systems.get("lorenz")
+    path = str(tmp_path / "lorenz.npz")
+    record(lorenz, lorenz.typical_state, 3000, transient=1000).save(path)
+    assert main(["estimate", path, "--evolution-steps", "auto", "--checks", "fast"]) == 0
+    assert "evolution steps: 2" in capsys.readouterr().out
+    assert main(["estimate", path, "--evolution-steps", "3"]) == 2
+    assert "must be a multiple of --evolution-steps 3" in capsys.readouterr().err

@@ -25,8 +25,14 @@ from lyapest.cli.arguments import (
 from lyapest.cli_support import UsageError
 from lyapest.grid import parse_number
 
-
 # -- lyapest estimate -----------------------------------------------------------------
+
+
+def _evolution_steps(text: str) -> int | str:
+    """``--evolution-steps``: a positive whole number, or ``auto``."""
+    return "auto" if text == "auto" else _positive_int(text)
+
+
 def _add_estimate(subparsers) -> None:
     parser = subparsers.add_parser(
         "estimate",
@@ -58,6 +64,14 @@ def _add_estimate(subparsers) -> None:
         default=None,
         help="polynomial order of the local maps (default: from the dimension)",
     )
+    parser.add_argument(
+        "--evolution-steps",
+        type=_evolution_steps,
+        default=1,
+        metavar="N|auto",
+        help="samples per local map; auto: about a fortieth of the data's mean period "
+        "(lyapest.choose_evolution_steps), for finely sampled flows (1)",
+    )
     _add_fit_check_arguments(parser)
     parser.add_argument("--base", type=_log_base, default=None, help="logarithm base (2: bits)")
     parser.add_argument("--seed", type=_nonnegative_int, default=0, help="bootstrap seed (0)")
@@ -83,6 +97,7 @@ def _run_estimate(args: argparse.Namespace) -> int:
     from tqdm.auto import tqdm
 
     from lyapest.atomic import atomic_path, check_writable
+    from lyapest.evolution_steps import choose_evolution_steps
     from lyapest.sample import SampleLyapunov
 
     if args.out is not None:
@@ -94,9 +109,18 @@ def _run_estimate(args: argparse.Namespace) -> int:
             f"--horizon {args.horizon} is longer than every episode of {args.data} (the "
             f"longest has {longest} steps); give --horizon {longest} or less"
         )
+    steps = args.evolution_steps
+    if steps == "auto":
+        steps = choose_evolution_steps(dataset, horizon=args.horizon)
+        print(f"evolution steps: {steps} (chosen from the data's mean period)")
+    elif args.horizon % steps:
+        raise UsageError(
+            f"--horizon {args.horizon} must be a multiple of --evolution-steps {steps}"
+        )
     estimator = SampleLyapunov(
         n_neighbors=args.neighbors,
         horizon=args.horizon,
+        evolution_steps=steps,
         order=args.order,
         base=args.base,
         random_state=args.seed,
