@@ -4,17 +4,20 @@
 On a finely sampled flow the one-step map is close to the identity: its
 displacement is small next to the neighbourhood the map is fitted over, and
 the fitted Jacobian's departure from the identity, the part that carries
-the exponents, is poorly determined. On the benchmark zoo at 200 points per
-mean period (N = 10^4, ``benchmarks/bench_evolution_steps.py``), one-step
-maps put λ1 of Chen's flow 43 % low and WINDMI's 27 % low, the piecewise-linear
-jerk 65 % high; maps over 5 samples bring them to −3 %, +10 % and −9 %. On a
-coarsely sampled flow (20 points per period) the reverse holds: maps over 2
-samples already put Thomas' λ1 79 % high, where one-step maps are within 6 %.
-:func:`choose_evolution_steps` takes about a fortieth of a mean period: 1 at
-20 points per period, 2 at 100 and 5 at 200.
+the exponents, is poorly determined. On a coarsely sampled flow a longer
+step folds the neighbourhood (Thomas at 20 points per mean period: λ1 79 %
+high with 2-step maps, 6 % with one-step maps).
+:func:`choose_evolution_steps` takes about a fortieth of the shortest mean
+period of the state coordinates: 1 at 20 points per period, 1-2 at 100 and
+2-5 at 200. On the benchmark zoo's 27 flows (N = 10^4, full state,
+``benchmarks/bench_evolution_steps.py``) it leaves 20 points per period as
+it is (26 of 27 within 25 %), takes 100 from 25 to 26 and 200 from 19 to 22
+(Chen −43 % → −3 %, the piecewise-linear jerk +65 % → −15 %, Sprott F −43 %
+→ −18 %), and fails once: Lorenz-96 at 200 points per period, −4.5 % with
+one-step maps, is +261 % with the 5 chosen.
 
 The verdict's ``evolution`` check (λ1 refitted with maps over twice the
-steps, :mod:`lyapest.reliability`) reports a step that is too short.
+steps, :mod:`lyapest.reliability`) reports a step whose choice moves λ1.
 """
 
 from __future__ import annotations

@@ -214,7 +214,7 @@ class SampleLyapunov(BaseEstimator):
         products of ``evolution_steps``-step Jacobians. For a finely sampled
         flow, :func:`lyapest.choose_evolution_steps` picks about a fortieth
         of a mean period (one-step maps put Chen's λ1 43 % low at 200 points
-        per period).
+        per period, 5-step maps 3 %).
     theiler_window : int, optional, default=0
         Same-episode samples at most this many steps from a recorded query are
         not its neighbours (0: only the sample itself).
