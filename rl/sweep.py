@@ -117,6 +117,11 @@ def parse_label(label: str, sources: Sequence[str] = ("model",)) -> list[tuple[s
     return [(reward, s) for s in ([source] if source else sources)]
 
 
+def _cell_entry(reward: str, source: str | None) -> str:
+    """The ``rewards`` entry that stands for exactly one (reward, source) cell."""
+    return reward if source is None else f"{reward}-{source}"
+
+
 @dataclass(frozen=True)
 class SweepConfig:
     """A sweep: its runs and where they go.
@@ -270,14 +275,17 @@ class SweepConfig:
         """
         values = {}
         if rewards is not None:
-            labels = list(dict.fromkeys(run.label for run in self.runs()))  # file order
-            unknown = [r for r in rewards if r not in labels]
+            # Run label (with a trust suffix, "suple-dataset+cap") -> the cell's
+            # own entry ("suple-dataset"), which is what the file's rewards hold.
+            cells = {run.label: _cell_entry(run.reward, run.source) for run in self.runs()}
+            labels = list(cells)  # file order
+            unknown = [r for r in rewards if r not in cells]
             if unknown:
                 raise ValueError(
                     f"reward(s) {', '.join(unknown)} not in this sweep; its rewards: "
                     f"{', '.join(labels)}"
                 )
-            values["rewards"] = tuple(label for label in labels if label in rewards)
+            values["rewards"] = tuple(cells[label] for label in labels if label in rewards)
         if seeds is not None:
             unknown = [str(s) for s in seeds if s not in self.seeds]
             if unknown:

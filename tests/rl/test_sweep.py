@@ -248,6 +248,21 @@ def test_a_subset_keeps_the_run_folders_of_the_whole_sweep(tmp_path):
         sweep.subset(seeds=[3])
 
 
+def test_a_subset_by_trust_labels(tmp_path):
+    """Runs with a trust option are labelled "suple-online+cap": the label the filter takes."""
+    sweep = sweep_of(
+        tmp_path,
+        rewards=["suple-online", "maxle-online"],
+        seeds=2,
+        train={**TINY, "learning_starts": 200, "trust": "cap"},
+    )
+    part = sweep.subset(rewards=["maxle-online+cap"], seeds=[1])
+    assert [(r.label, r.seed) for r in part.runs()] == [("maxle-online+cap", 1)]
+    assert {r.path for r in part.runs()} <= {r.path for r in sweep.runs()}
+    with pytest.raises(ValueError, match="its rewards: suple-online\\+cap, maxle-online\\+cap"):
+        sweep.subset(rewards=["suple-online"])
+
+
 def test_the_cli_narrows_a_sweep_and_names_what_is_not_in_it(tmp_path, capsys):
     path = tmp_path / "sweep.yaml"
     path.write_text(
