@@ -31,7 +31,7 @@ import numpy as np
 from lyapest import rosenstein
 from lyapest.embedding import false_nearest_neighbors, mean_period, mutual_information_lag
 from lyapest.reliability import looks_like_flow
-from lyapest.rosenstein import linear_region
+from lyapest.rosenstein import default_fit_range
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_zoo import REFERENCES, make_series  # noqa: E402  (sibling script)
@@ -75,22 +75,21 @@ def _dim(stat: np.ndarray, threshold: float, fallback: float) -> int:
 
 
 def fit(d: dict, div: np.ndarray, window: float, start: float, tols, half: float) -> float:
-    """Slope of the curve under one fit-range rule (as ``rosenstein`` fits it)."""
+    """Slope of the curve under one fit-range rule (``rosenstein``'s, with other settings)."""
     div = div[: np.argmin(np.isfinite(div))] if not np.isfinite(div).all() else div
-    level = div[0] + half * (np.max(div) - div[0])
     first = max(1, round(start * d["T"])) if d["smooth"] else 1
-    for tol in tols:
-        region = linear_region(
-            div[first:],
-            window=max(1, round(window * d["T"])),
-            tol=tol,
-            max_start=int(np.argmax(div[first:] > level)),
-        )
-        if region is not None:
-            break
-    else:
+    found, _ = default_fit_range(
+        div,
+        d["T"],
+        d["smooth"],
+        tolerances=tols,
+        slope_window=window,
+        first=first,
+        highest_start=half,
+    )
+    if found is None:
         return np.nan
-    a, b = region[0] + first, region[1] + first
+    a, b = found
     return np.polyfit(np.arange(div.size)[a:b] * d["dt"], div[a:b], 1)[0]
 
 

@@ -51,7 +51,7 @@ from lyapest.reliability import (
 )
 from lyapest.validation import positive_float, positive_int
 
-__all__ = ["rosenstein", "max_lyapunov", "linear_region", "RosensteinResult"]
+__all__ = ["rosenstein", "max_lyapunov", "linear_region", "default_fit_range", "RosensteinResult"]
 
 #: The fit range's rules, for a flow and for a map: bands of local slopes
 #: (relative half-widths) tried in turn, local slopes over this fraction of
@@ -209,6 +209,64 @@ def linear_region(
     return best, best + best_len + window
 
 
+def default_fit_range(
+    div: np.ndarray,
+    period: float,
+    smooth: bool,
+    *,
+    tolerances: tuple[float, ...] | None = None,
+    slope_window: float | None = None,
+    first: int = 1,
+    highest_start: float = 0.5,
+) -> tuple[tuple[int, int] | None, float]:
+    """The fit range :func:`rosenstein` takes by default, and the band it needed.
+
+    Step 0 is left out (``first``): a fresh pair's separation is not yet
+    along the unstable direction. The exponential stage starts in the lower
+    part of the curve's rise (``highest_start``); a stretch that starts
+    higher up is the slow approach to saturation, however straight (short
+    series show long ones). A curve that bends more than the narrowest band
+    (the double scroll's oscillating separations) gets a wider one before
+    giving up.
+
+    Parameters
+    ----------
+    div : ndarray of shape (L,)
+        Mean log distance of the pairs per step (finite).
+    period : float
+        Mean period of the series in samples.
+    smooth : bool
+        A finely sampled flow (the flow rules of :data:`FIT_TOLERANCES` and
+        :data:`SLOPE_WINDOW`) rather than a map.
+    tolerances, slope_window : optional
+        Override the rules (``benchmarks/scalar_fit_rules.py`` tries others).
+    first : int, default=1
+        Earliest step of the range.
+    highest_start : float, default=0.5
+        The range starts below this fraction of the curve's rise.
+
+    Returns
+    -------
+    fit_range : (int, int) or None
+        ``(start, stop)``; None when no band holds a long enough stretch.
+    tolerance : float
+        The band tried last (the one that held the range, if any).
+    """
+    kind = "flow" if smooth else "map"
+    tolerances = FIT_TOLERANCES[kind] if tolerances is None else tolerances
+    window = max(1, round((SLOPE_WINDOW[kind] if slope_window is None else slope_window) * period))
+    level = div[0] + highest_start * (np.max(div) - div[0])
+    region, tol = None, tolerances[-1]
+    if div.size > first:
+        for tol in tolerances:
+            region = linear_region(
+                div[first:], window=window, tol=tol, max_start=int(np.argmax(div[first:] > level))
+            )
+            if region is not None:
+                break
+    return (None if region is None else (region[0] + first, region[1] + first)), tol
+
+
 def rosenstein(
     x,
     dt: float = 1.0,
@@ -302,7 +360,9 @@ def rosenstein(
     n_neighbors = positive_int(n_neighbors, "n_neighbors")
     i = np.repeat(np.arange(m), n_neighbors)
     j = nearest_neighbors(y, theiler, k=n_neighbors)[1].ravel()
-    subsample = is_smooth(y) if subsample is None else bool(subsample)
+    smooth = is_smooth(y)
+    period = mean_period(arr)
+    subsample = smooth if subsample is None else bool(subsample)
     base, frac = refine_between_samples(y, i, j) if subsample else (j, None)
 
     # RMS radius of the delay vectors: the distance at which pairs saturate.
@@ -341,26 +401,7 @@ def rosenstein(
             subsample,
         )
     if fit_range is None:
-        # Step 0 is left out: a fresh pair's separation is not yet along the
-        # unstable direction. The exponential stage starts in the lower half
-        # of the curve's rise; a stretch that starts higher up is the slow
-        # approach to saturation, however straight (short series show long
-        # ones). A curve that bends more than the narrowest band (the double
-        # scroll's oscillating separations) gets a wider one before giving up.
-        # How wide the band had to be is recorded with the checks.
-        kind = "flow" if is_smooth(y) else "map"
-        half = div[0] + 0.5 * (np.max(div) - div[0])
-        for tol in FIT_TOLERANCES[kind]:
-            region = linear_region(
-                div[1:],
-                window=max(1, round(SLOPE_WINDOW[kind] * mean_period(arr))),
-                tol=tol,
-                max_start=int(np.argmax(div[1:] > half)),
-            )
-            if region is not None:
-                break
-        checks["fit_tolerance"] = tol
-        fit_range = None if region is None else (region[0] + 1, region[1] + 1)
+        fit_range, checks["fit_tolerance"] = default_fit_range(div, period, smooth)
     else:
         start, stop = (int(v) for v in fit_range)
         if not 0 <= start < stop - 1 < div.size:
@@ -374,12 +415,12 @@ def rosenstein(
     # distance at saturation over the RMS radius of the delay vectors): near 0
     # when they spread over the attractor, far below 0 when they stay close.
     checks["rise"] = float(np.max(div) - div[0])
-    if is_smooth(y) and fit_range is not None:
+    if smooth and fit_range is not None:
         # How much of the first mean period is still ahead where the fit
         # starts: a flow's fresh pairs separate fast while their separation
         # turns to the unstable direction, and a slope fitted there is not
         # lambda_1 (Moore-Spiegel at N = 5000: a fit from step 1, +1042 %).
-        checks["transient"] = float(max(0.0, 1.0 - fit_range[0] / mean_period(arr)))
+        checks["transient"] = float(max(0.0, 1.0 - fit_range[0] / period))
     if fit_range is not None and checks["rise"] > 0:
         # Share of the curve's rise still to come after the fit: near 0 when
         # the fitted stage runs into saturation, large when the curve rises
