@@ -39,6 +39,7 @@ __all__ = [
     "delay_embed",
     "mutual_information",
     "mutual_information_lag",
+    "default_lag",
     "false_nearest_neighbors",
     "cao_dimension",
     "mean_period",
@@ -276,6 +277,28 @@ def mutual_information_lag(x, max_lag: int | None = None, bins: int | None = Non
     acf = _autocorrelation(arr, max_lag)
     below = np.flatnonzero(np.abs(acf[1:]) < 1.0 / np.e)
     return int(below[0]) + 1 if below.size else max_lag
+
+
+def default_lag(x) -> int:
+    """The delay the automatic choices use: 1 for a map, the mutual information's otherwise.
+
+    A delay unfolds oversampled data; a series whose consecutive samples jump
+    across the attractor (a map, or a coarsely sampled flow:
+    :func:`lyapest.reliability.looks_like_flow` false) is not oversampled.
+    On the benchmark zoo's maps the mutual information's first minimum, a
+    minimum of its noise there, gave delays of 5 to 77 iterations, and
+    Rosenstein's method then found no chaos on five of them.
+
+    Parameters
+    ----------
+    x : array_like of shape (N,)
+
+    Returns
+    -------
+    int
+    """
+    arr = as_series(x, allow_2d=False)
+    return mutual_information_lag(arr) if looks_like_flow(arr[:, None]) else 1
 
 
 def mean_period(x) -> float:
@@ -551,14 +574,8 @@ def choose_embedding(
     ----------
     x : array_like of shape (N,)
     lag : int, optional
-        Delay in samples. Default :func:`mutual_information_lag` for a series
-        whose consecutive samples lie close together (a finely sampled flow,
-        :func:`lyapest.reliability.looks_like_flow`), and 1 for one whose
-        samples jump across the attractor (a map, or a coarsely sampled flow):
-        a delay unfolds oversampled data, and a map's iterates are not
-        oversampled. On the benchmark zoo's maps the mutual information's
-        first minimum gave delays of 5 to 77 iterations (minima of its
-        noise), and Rosenstein's method then found no chaos on five of them.
+        Delay in samples; default :func:`default_lag` (the mutual
+        information's for a finely sampled flow, 1 for a map).
     dim : int, optional
         Dimension; default the smallest ``m`` whose false-neighbour fraction
         is below ``fnn_threshold`` (``method="fnn"``), else the smallest below
@@ -584,9 +601,7 @@ def choose_embedding(
     if method not in ("fnn", "cao"):
         raise ValueError(f"method={method!r} must be 'fnn' or 'cao'")
     theiler = _default_theiler(arr) if theiler is None else nonnegative_int(theiler, "theiler")
-    if lag is None:
-        lag = mutual_information_lag(arr) if looks_like_flow(arr[:, None]) else 1
-    lag = positive_int(lag, "lag")
+    lag = default_lag(arr) if lag is None else positive_int(lag, "lag")
     max_dim = positive_int(max_dim, "max_dim")
     if dim is not None:
         return EmbeddingChoice(lag, positive_int(dim, "dim"), theiler, "given", np.empty(0))
@@ -634,7 +649,7 @@ def resolve_embedding(arr, slices, dim, lag, method="fnn", max_dim=10) -> tuple[
                 "automatic choice is for scalar series"
             )
         if lag is None:
-            lag = min(mutual_information_lag(arr[longest, c]) for c in range(arr.shape[1]))
+            lag = min(default_lag(arr[longest, c]) for c in range(arr.shape[1]))
     elif dim is None or lag is None:
         scalar = arr.reshape(arr.shape[0])[longest]
         choice = choose_embedding(scalar, lag=lag, dim=dim, method=method, max_dim=max_dim)
