@@ -241,10 +241,14 @@ class TrainConfig:
             )
 
     @property
+    def cell(self) -> str:
+        """The reward and its source as a sweep file names them, e.g. ``"suple-online"``."""
+        return self.reward if self.source is None else f"{self.reward}-{self.source}"
+
+    @property
     def label(self) -> str:
-        """The reward and its source, e.g. ``"suple-online"``, ``"suple-dataset+cap"``."""
-        label = self.reward if self.source is None else f"{self.reward}-{self.source}"
-        return label if self.trust == "none" else f"{label}+{self.trust}"
+        """:attr:`cell` with the trust option, e.g. ``"suple-online"``, ``"suple-dataset+cap"``."""
+        return self.cell if self.trust == "none" else f"{self.cell}+{self.trust}"
 
     @property
     def path(self) -> Path:

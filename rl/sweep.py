@@ -117,11 +117,6 @@ def parse_label(label: str, sources: Sequence[str] = ("model",)) -> list[tuple[s
     return [(reward, s) for s in ([source] if source else sources)]
 
 
-def _cell_entry(reward: str, source: str | None) -> str:
-    """The ``rewards`` entry that stands for exactly one (reward, source) cell."""
-    return reward if source is None else f"{reward}-{source}"
-
-
 @dataclass(frozen=True)
 class SweepConfig:
     """A sweep: its runs and where they go.
@@ -277,7 +272,7 @@ class SweepConfig:
         if rewards is not None:
             # Run label (with a trust suffix, "suple-dataset+cap") -> the cell's
             # own entry ("suple-dataset"), which is what the file's rewards hold.
-            cells = {run.label: _cell_entry(run.reward, run.source) for run in self.runs()}
+            cells = {run.label: run.cell for run in self.runs()}
             labels = list(cells)  # file order
             unknown = [r for r in rewards if r not in cells]
             if unknown:
