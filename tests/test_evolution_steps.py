@@ -1,19 +1,13 @@
 """choose_evolution_steps: about a fortieth of a mean period, and what it buys."""
 
-import json
-import math
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from lyapest import SampleLyapunov, TrajectoryDataset, systems
 from lyapest.evolution_steps import choose_evolution_steps
-
-REFERENCES = json.loads(
-    (Path(__file__).resolve().parents[1] / "benchmarks" / "zoo_references.json").read_text()
-)
+from tests.systems.test_zoo_verdict import REFERENCES, zoo_series
 
 
 def test_lorenz_and_a_map():
@@ -54,14 +48,8 @@ def test_bad_input():
 
 def test_finely_sampled_flow_is_measured_better():
     """Chen's flow at 200 points per mean period (N = 5000): one-step maps -89 %, 5 steps -33 %."""
-    name, rate = "chen", 200.0
-    ref = REFERENCES[name]
-    base = systems.zoo.get(name)
-    dt = ref["mean_period"] / rate
-    s = systems.zoo.get(name, dt=dt, substeps=max(1, math.ceil(dt / base.dt - 1e-9)))
-    start = base.rollout(base.typical_state, n_steps=int(100.0 / base.dt))[-1]
-    x = s.rollout(start, n_steps=int(20 * rate) + 5000)[int(20 * rate) :]
-    ds = TrajectoryDataset(x, dt=dt)
+    ds = zoo_series("chen", n=5000, rate=200.0)
+    ref = REFERENCES["chen"]
     steps = choose_evolution_steps(ds, horizon=20)
     assert steps == 5
     errors = []
