@@ -29,7 +29,12 @@ from pathlib import Path
 import numpy as np
 
 from lyapest import rosenstein
-from lyapest.embedding import false_nearest_neighbors, mean_period, mutual_information_lag
+from lyapest.embedding import (
+    false_nearest_neighbors,
+    fnn_dimension,
+    mean_period,
+    mutual_information_lag,
+)
 from lyapest.reliability import looks_like_flow
 from lyapest.rosenstein import default_fit_range
 
@@ -59,19 +64,12 @@ def store(n: int, path: Path) -> None:
                 max_dim = max(1, min(10, (a.shape[0] - 3) // lag - 2))
                 stat = false_nearest_neighbors(a, lag, max_dim, theiler=int(np.ceil(period)))
                 d["fnn"][lag] = stat
-                for dim in {_dim(stat, t, t) for t in THRESHOLDS}:
+                for dim in {fnn_dimension(stat, t, t) for t in THRESHOLDS}:
                     r = rosenstein(a, dt, dim=dim, lag=lag, theiler=int(np.ceil(period)))
                     d["curves"][(lag, dim)] = r.divergence
             out[name] = d
     path.write_bytes(pickle.dumps(out))
     print(f"wrote {path}")
-
-
-def _dim(stat: np.ndarray, threshold: float, fallback: float) -> int:
-    hit = np.flatnonzero(stat < threshold)
-    if not hit.size:
-        hit = np.flatnonzero(stat < fallback)
-    return int(hit[0]) + 1 if hit.size else stat.size
 
 
 def fit(d: dict, div: np.ndarray, window: float, start: float, tols, half: float) -> float:
@@ -102,7 +100,7 @@ def grid(path: Path, lag_rule: str, threshold: float, fallback: float) -> None:
         counts = [0, 0]
         for d in data.values():
             lag = 1 if lag_rule == "map1" and not d["smooth"] else d["mi_lag"]
-            div = d["curves"].get((lag, _dim(d["fnn"][lag], threshold, fallback)))
+            div = d["curves"].get((lag, fnn_dimension(d["fnn"][lag], threshold, fallback)))
             if div is None:
                 continue
             lam = fit(d, div, *rule)

@@ -40,6 +40,7 @@ __all__ = [
     "mutual_information",
     "mutual_information_lag",
     "default_lag",
+    "fnn_dimension",
     "false_nearest_neighbors",
     "cao_dimension",
     "mean_period",
@@ -611,14 +612,35 @@ def choose_embedding(
         stat = false_nearest_neighbors(
             arr, lag, max_dim, theiler=theiler, stop_below=fnn_threshold
         )
-        hit = np.flatnonzero(stat < fnn_threshold)
-        if not hit.size:
-            hit = np.flatnonzero(stat < fnn_fallback)
+        chosen = fnn_dimension(stat, fnn_threshold, fnn_fallback)
     else:
         stat = cao_dimension(arr, lag, max_dim, theiler=theiler)[0]
         hit = np.flatnonzero(stat > cao_threshold)
-    chosen = int(hit[0]) + 1 if hit.size else max_dim
+        chosen = int(hit[0]) + 1 if hit.size else max_dim
     return EmbeddingChoice(lag, chosen, theiler, method, stat)
+
+
+def fnn_dimension(fractions, threshold: float = 0.01, fallback: float = 0.05) -> int:
+    """First dimension with a false-neighbour fraction below ``threshold``, else ``fallback``.
+
+    Parameters
+    ----------
+    fractions : array_like of shape (max_dim,)
+        :func:`false_nearest_neighbors` for dimensions ``1 .. max_dim`` (NaN
+        where skipped).
+    threshold, fallback : float
+        See :func:`choose_embedding` (``fnn_threshold``, ``fnn_fallback``).
+
+    Returns
+    -------
+    int
+        ``max_dim`` if no fraction is below ``fallback``.
+    """
+    stat = np.asarray(fractions, dtype=float)
+    hit = np.flatnonzero(stat < threshold)
+    if not hit.size:
+        hit = np.flatnonzero(stat < fallback)
+    return int(hit[0]) + 1 if hit.size else stat.size
 
 
 # ---------------------------------------------------------------------------
