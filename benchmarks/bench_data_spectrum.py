@@ -23,7 +23,10 @@ horizon 10 steps (1 s):
 4. Speed and SuPLE against the model at held-out recorded states of both
    double-pendulum recordings (fitted on 80 % of the episodes): the local
    fit against blends of 4, 8 and 16 fitted maps.
-5. With ``--reports``: the held-out SuPLE Spearman of every committed compare
+5. The neighbour trees' split rule, on every built-in recording: the
+   blend's cost per state on sliding-midpoint trees (:func:`lyapest.neighbours.kd_tree`)
+   against cKDTree's default median split, and how many states' spectra agree.
+6. With ``--reports``: the held-out SuPLE Spearman of every committed compare
    report (its split and coverage test), local fit against blend.
 
 The machine may be shared: the load average is printed with the timings, and
@@ -41,11 +44,13 @@ import os
 import sys
 import time
 from functools import partial
+from unittest import mock
 
 import numpy as np
+from scipy.spatial import cKDTree
 from scipy.stats import spearmanr
 
-from lyapest import SampleLyapunov, TrajectoryDataset, model_spectrum
+from lyapest import SampleLyapunov, TrajectoryDataset, model_spectrum, neighbours
 from lyapest.datasets import BUILTIN, load_builtin
 from lyapest.landscape import reference_state, resolve_grid
 from lyapest.local_maps import KERNELS, LocalFit, LocalLinearMaps
@@ -131,9 +136,16 @@ class BeforeLocalMaps(LocalLinearMaps):
 
 
 def before_maps(maps: LocalLinearMaps) -> BeforeLocalMaps:
-    """The same fitted maps (same tree, same data) with the fits of before issue 13."""
+    """The same fitted maps (same data) with the neighbour search and fits of before issue 13.
+
+    The periodic tree over the same points, split at the median as cKDTree
+    does by default (:func:`lyapest.neighbours.kd_tree` splits at the
+    sliding midpoint since session 7).
+    """
     old = copy.copy(maps)
     old.__class__ = BeforeLocalMaps
+    tree = maps.tree_
+    old.tree_ = cKDTree(tree.data, boxsize=tree.boxsize, balanced_tree=True)
     return old
 
 
@@ -224,6 +236,42 @@ def fit_blend(data: TrajectoryDataset, params) -> SampleLyapunov:
     return est
 
 
+def _median_split(points, boxsize=None):
+    return cKDTree(points, boxsize=boxsize, balanced_tree=True)
+
+
+def tree_splits(n: int) -> None:
+    """The blend's cost per state on sliding-midpoint against median-split trees, every dataset.
+
+    :func:`lyapest.neighbours.kd_tree` splits at the sliding midpoint (since
+    session 7); cKDTree's default, the median, is what every tree was before.
+    Both fitted to each built-in recording, polynomials fitted by a first call,
+    then the best of three calls each, interleaved; states drawn from the
+    31^4 (31^2) grid, most of which lies outside a rest-start recording.
+    """
+    print(f"{'dataset':40s} coords   median  midpoint  speed-up  states equal")
+    for name in BUILTIN:
+        ds = load_builtin(name)
+        states = grid_sample(BUILTIN[name].recipe.make_system(), LANDSCAPE_POINTS, n, seed=0)
+        params = {"horizon": HORIZON, "on_degenerate": "ignore", "predictor": "blend"}
+        midpoint = SampleLyapunov(**params).fit(ds)
+        with mock.patch.object(neighbours, "kd_tree", _median_split):
+            median = SampleLyapunov(**params).fit(ds)
+        spectra = [est.spectrum(states) for est in (median, midpoint)]
+        # Far outside the data the iterated predictor diverges and amplifies the
+        # rounding of a different neighbour order: count the states that differ.
+        same = np.isclose(suple(spectra[0]), suple(spectra[1]), rtol=1e-9, atol=1e-9)
+        times = {"median": [], "midpoint": []}
+        for _ in range(3):
+            for label, est in (("median", median), ("midpoint", midpoint)):
+                times[label].append(timed(partial(est.spectrum, states))[0])
+        t_median, t_midpoint = (1e6 * min(times[k]) / n for k in ("median", "midpoint"))
+        print(
+            f"{name:40s} {midpoint.maps_.scale_.size:6d} {t_median:7.0f} us {t_midpoint:7.0f} us "
+            f"{t_median / t_midpoint:8.2f}x  {same.sum():4d} of {n}"
+        )
+
+
 def accuracy_of_predictors(train, pick, model, params) -> None:
     """Speed and SuPLE against the model of the local fit and of the blend (n_blend 4, 8, 16)."""
     n = len(pick)
@@ -300,8 +348,9 @@ def main(argv=None):
     parser.add_argument("--states", type=int, default=1000, help="states for sections 1-2")
     parser.add_argument("--online-slice", type=int, default=1000, help="grid states, section 3")
     parser.add_argument("--held-out", type=int, default=1000, help="states, section 4")
+    parser.add_argument("--tree-states", type=int, default=600, help="states, section 5")
     parser.add_argument(
-        "--reports", action="store_true", help="section 5: every compare report (minutes)"
+        "--reports", action="store_true", help="section 6: every compare report (minutes)"
     )
     parser.add_argument("--clock", choices=tuple(CLOCK), default="cpu")
     args = parser.parse_args(argv)
@@ -412,9 +461,14 @@ def main(argv=None):
         print(f"{data_name} ({load()})")
         accuracy_of_predictors(train, pick, model, params)
 
-    # -- 5. every compare report -----------------------------------------------------------
+    # -- 5. the trees' split rule ---------------------------------------------------------
+    print(f"\n== 5. blend at {args.tree_states} grid states per built-in dataset, two tree splits")
+    print(f"   ({load()})")
+    tree_splits(args.tree_states)
+
+    # -- 6. every compare report -----------------------------------------------------------
     if args.reports:
-        print("\n== 5. held-out SuPLE Spearman of every compare report (covered states, 1 s)")
+        print("\n== 6. held-out SuPLE Spearman of every compare report (covered states, 1 s)")
         report_accuracy()
     print(f"\n{load()}")
 
