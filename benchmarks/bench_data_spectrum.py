@@ -23,9 +23,11 @@ horizon 10 steps (1 s):
 4. Speed and SuPLE against the model at held-out recorded states of both
    double-pendulum recordings (fitted on 80 % of the episodes): the local
    fit against blends of 4, 8 and 16 fitted maps.
-5. The neighbour trees' split rule, on every built-in recording: the
-   blend's cost per state on sliding-midpoint trees (:func:`lyapest.neighbours.kd_tree`)
-   against cKDTree's default median split, and how many states' spectra agree.
+5. The neighbour trees, on every built-in recording and on short rest-start
+   ones (an online run's first buffers): the blend's cost per state with
+   today's trees (sliding-midpoint split, ghost margin 0.45, bounded search;
+   :mod:`lyapest.neighbours`) against session 6's, and how many states'
+   spectra agree.
 6. With ``--reports``: the held-out SuPLE Spearman of every committed compare
    report (its split and coverage test), local fit against blend.
 
@@ -240,35 +242,68 @@ def _median_split(points, boxsize=None):
     return cKDTree(points, boxsize=boxsize, balanced_tree=True)
 
 
-def tree_splits(n: int) -> None:
-    """The blend's cost per state on sliding-midpoint against median-split trees, every dataset.
+class _Session6GhostTree(neighbours.GhostTree):
+    """The ghost-padded tree as it was before session 7: margin 0.25, no distance bound."""
 
-    :func:`lyapest.neighbours.kd_tree` splits at the sliding midpoint (since
-    session 7); cKDTree's default, the median, is what every tree was before.
-    Both fitted to each built-in recording, polynomials fitted by a first call,
-    then the best of three calls each, interleaved; states drawn from the
-    31^4 (31^2) grid, most of which lies outside a rest-start recording.
+    def __init__(self, z, box, periodic_tree, margin: float = 0.25) -> None:
+        super().__init__(z, box, periodic_tree, margin)
+
+    def query(self, zq, k: int):
+        dist, idx = self.tree.query(zq, k=k)
+        dist, idx = dist.reshape(len(zq), k), self.rows[idx.reshape(len(zq), k)]
+        far = np.flatnonzero(~(dist[:, -1] <= self.reach))
+        if far.size:
+            far_dist, far_idx = self.periodic_tree.query(zq[far], k=k)
+            dist[far], idx[far] = far_dist.reshape(-1, k), far_idx.reshape(-1, k)
+        return dist, idx
+
+
+def _tree_cases():
+    """Every built-in dataset, then the first 5, 25 and 100 episodes of a rest-start one.
+
+    The short ones stand for an online run's replay buffer in its first refits.
     """
-    print(f"{'dataset':40s} coords   median  midpoint  speed-up  states equal")
     for name in BUILTIN:
-        ds = load_builtin(name)
+        yield name, name, load_builtin(name)
+    name = "fully_actuated_double_pendulum-rest"
+    for episodes in (5, 25, 100):
+        part = load_builtin(name).subset(np.arange(episodes))
+        yield f"{name[:27]}, {part.n_transitions} tr.", name, part
+
+
+def tree_settings(n: int) -> None:
+    """The blend's cost per state with the neighbour trees of session 6 and of today.
+
+    Today (:mod:`lyapest.neighbours`): trees split at the sliding midpoint
+    (:func:`~lyapest.neighbours.kd_tree`), a ghost margin of 0.45 of a period,
+    the padded tree's search bounded by its reach. Session 6: cKDTree's
+    default median split, margin 0.25, unbounded. Both fitted to the same
+    data, polynomials fitted by a first call, then the best of three calls
+    each, interleaved; states drawn from the 31^4 (31^2) grid, most of which
+    lies outside a rest-start recording.
+    """
+    print(f"{'dataset':40s} coords  session 6     today  speed-up  states equal")
+    params = {"horizon": HORIZON, "on_degenerate": "ignore", "predictor": "blend"}
+    for label, name, ds in _tree_cases():
         states = grid_sample(BUILTIN[name].recipe.make_system(), LANDSCAPE_POINTS, n, seed=0)
-        params = {"horizon": HORIZON, "on_degenerate": "ignore", "predictor": "blend"}
-        midpoint = SampleLyapunov(**params).fit(ds)
-        with mock.patch.object(neighbours, "kd_tree", _median_split):
-            median = SampleLyapunov(**params).fit(ds)
-        spectra = [est.spectrum(states) for est in (median, midpoint)]
+        today = SampleLyapunov(**params).fit(ds)
+        with (
+            mock.patch.object(neighbours, "kd_tree", _median_split),
+            mock.patch.object(neighbours, "GhostTree", _Session6GhostTree),
+        ):
+            before = SampleLyapunov(**params).fit(ds)
+        spectra = [est.spectrum(states) for est in (before, today)]
         # Far outside the data the iterated predictor diverges and amplifies the
         # rounding of a different neighbour order: count the states that differ.
         same = np.isclose(suple(spectra[0]), suple(spectra[1]), rtol=1e-9, atol=1e-9)
-        times = {"median": [], "midpoint": []}
+        times = {"before": [], "today": []}
         for _ in range(3):
-            for label, est in (("median", median), ("midpoint", midpoint)):
-                times[label].append(timed(partial(est.spectrum, states))[0])
-        t_median, t_midpoint = (1e6 * min(times[k]) / n for k in ("median", "midpoint"))
+            for key, est in (("before", before), ("today", today)):
+                times[key].append(timed(partial(est.spectrum, states))[0])
+        t_before, t_today = (1e6 * min(times[k]) / n for k in ("before", "today"))
         print(
-            f"{name:40s} {midpoint.maps_.scale_.size:6d} {t_median:7.0f} us {t_midpoint:7.0f} us "
-            f"{t_median / t_midpoint:8.2f}x  {same.sum():4d} of {n}"
+            f"{label:40s} {today.maps_.scale_.size:6d} {t_before:7.0f} us {t_today:7.0f} us "
+            f"{t_before / t_today:8.2f}x  {same.sum():4d} of {n}"
         )
 
 
@@ -461,10 +496,10 @@ def main(argv=None):
         print(f"{data_name} ({load()})")
         accuracy_of_predictors(train, pick, model, params)
 
-    # -- 5. the trees' split rule ---------------------------------------------------------
-    print(f"\n== 5. blend at {args.tree_states} grid states per built-in dataset, two tree splits")
+    # -- 5. the neighbour trees ----------------------------------------------------------
+    print(f"\n== 5. blend at {args.tree_states} grid states per dataset, two neighbour trees")
     print(f"   ({load()})")
-    tree_splits(args.tree_states)
+    tree_settings(args.tree_states)
 
     # -- 6. every compare report -----------------------------------------------------------
     if args.reports:

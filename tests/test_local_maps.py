@@ -322,12 +322,14 @@ def test_qr_solution_matches_the_truncated_svd(ridge):
         np.testing.assert_allclose(coef[i], ref, rtol=1e-9, atol=1e-12)
 
 
-def test_ghost_tree_finds_the_periodic_neighbours():
+@pytest.mark.parametrize("margin", [0.1, 0.25, 0.45])
+@pytest.mark.parametrize("n_points", [3000, 60])  # dense; sparse: most queries beyond reach
+def test_ghost_tree_finds_the_periodic_neighbours(margin, n_points):
     rng = np.random.default_rng(1)
     box = np.array([2.0, 0.0, 3.0])
-    z = rng.uniform(0, 1, size=(3000, 3)) * np.where(box > 0, box, 1.0)
+    z = rng.uniform(0, 1, size=(n_points, 3)) * np.where(box > 0, box, 1.0)
     periodic = cKDTree(z, boxsize=np.where(box > 0, box, 0.0))
-    ghost = GhostTree(z, box, periodic)
+    ghost = GhostTree(z, box, periodic, margin=margin)
     # Queries at the seams, in the middle, and far outside the data (the fallback).
     q = np.vstack(
         [
