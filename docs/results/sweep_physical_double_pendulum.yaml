@@ -7,7 +7,7 @@
 #   suple sweep docs/results/sweep_physical_double_pendulum.yaml
 #   suple table docs/results/runs/physical_double_pendulum --out docs/results/physical_double_pendulum
 #
-# 12 of 18 runs committed (SuPLE-model, SuPLE-dataset, quadratic and sparse,
+# 15 of 18 runs committed (SuPLE-model, SuPLE-dataset, MaxLE-dataset, quadratic and sparse,
 # 10-13 training CPU-minutes each); the rest resumes. Budget as sweep_double_pendulum.yaml: about 5 CPU-hours.
 results_dir: docs/results/runs/physical_double_pendulum
 systems: [double_pendulum]
