@@ -131,12 +131,22 @@ def test_forgotten_period_gives_spurious_exponents_at_the_seam(pendulum_data):
     with pytest.warns(CoordinateWarning, match="no declared period"):
         est = SampleLyapunov(horizon=HORIZON, check_coordinates="warn", on_degenerate="ignore")
         est.fit(without_periods(ds))
-    wrong = suple(est.spectrum(QUERIES))  # the only other sign: a generic degenerate flag
-    model = suple(model_spectrum(pend, QUERIES, HORIZON))
-    # Measured 83.6 at pi - 0.05 (3.36 at -pi + 0.05) against the model's 3.57;
-    # fine away from the seam.
-    assert wrong[:2].max() > 5 * model[:2].max()
-    np.testing.assert_allclose(wrong[2:], model[2:], rtol=0.05, atol=0.05)
+    # Just below theta = pi, where the recorded paths jump across the undeclared
+    # seam, the iterated predictor's value is arbitrary: it moves between 0 and
+    # 80 with a 1e-9 change of the query or a different (exact) neighbour search's
+    # rounding, so the test asks for many wrong states, not for one value.
+    # Measured, 8 states from pi - 0.15 to pi - 0.01: 6 of 8 more than 50 % off,
+    # the largest 57.6 (83.6 with median-split trees) against the model's 3.1-3.6.
+    seam = np.column_stack([np.linspace(np.pi - 0.15, np.pi - 0.01, 8), np.zeros(8)])
+    wrong = suple(est.spectrum(seam))  # the only other sign: a generic degenerate flag
+    model = suple(model_spectrum(pend, seam, HORIZON))
+    assert (np.abs(wrong - model) > 0.5 * model).sum() >= 5
+    assert wrong.max() > 5 * model.max()
+    # Fine away from the seam.
+    away = suple(est.spectrum(QUERIES[2:]))
+    np.testing.assert_allclose(
+        away, suple(model_spectrum(pend, QUERIES[2:], HORIZON)), rtol=0.05, atol=0.05
+    )
 
 
 def test_opt_out_and_its_validation(pendulum_data):
