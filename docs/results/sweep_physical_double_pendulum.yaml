@@ -7,8 +7,8 @@
 #   suple sweep docs/results/sweep_physical_double_pendulum.yaml
 #   suple table docs/results/runs/physical_double_pendulum --out docs/results/physical_double_pendulum
 #
-# 15 of 18 runs committed (SuPLE-model, SuPLE-dataset, MaxLE-dataset, quadratic and sparse,
-# 10-13 training CPU-minutes each); the rest resumes. Budget as sweep_double_pendulum.yaml: about 5 CPU-hours.
+# All 18 runs committed: 4.8 training CPU-hours (online 29-48 CPU-minutes each,
+# the others 10-13), sessions 6 and 7; a rerun skips finished runs.
 results_dir: docs/results/runs/physical_double_pendulum
 systems: [double_pendulum]
 rewards: [suple-model, suple-dataset, suple-online, maxle-dataset, quadratic, sparse]
