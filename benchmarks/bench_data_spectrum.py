@@ -233,7 +233,7 @@ def online_buffer_costs(ds: TrajectoryDataset) -> None:
 
 def fit_blend(data: TrajectoryDataset, params) -> SampleLyapunov:
     """``SampleLyapunov(predictor="blend")`` with its polynomials computed (not left lazy)."""
-    est = SampleLyapunov(predictor="blend", **params).fit(data)
+    est = SampleLyapunov(**{**params, "predictor": "blend"}).fit(data)
     assert est.blend_ is not None
     return est
 
