@@ -7,7 +7,8 @@
 #   suple sweep docs/results/sweep_physical_double_pendulum_random_reset.yaml
 #   suple table docs/results/runs/physical_double_pendulum_random_reset --out docs/results/physical_double_pendulum_random_reset
 #
-# Not run yet. Budget as sweep_double_pendulum.yaml: about 5 CPU-hours.
+# 6 of 18 runs committed (SuPLE-model and quadratic, session 7, about 9 training
+# CPU-minutes each); the rest resumes. The remaining 12 about 3 CPU-hours.
 results_dir: docs/results/runs/physical_double_pendulum_random_reset
 systems: [double_pendulum]
 rewards: [suple-model, suple-dataset, suple-online, maxle-dataset, quadratic, sparse]
