@@ -266,8 +266,9 @@ def _tree_cases():
     for name in BUILTIN:
         yield name, name, load_builtin(name)
     name = "fully_actuated_double_pendulum-rest"
+    whole = load_builtin(name)
     for episodes in (5, 25, 100):
-        part = load_builtin(name).subset(np.arange(episodes))
+        part = whole.subset(np.arange(episodes))
         yield f"{name[:27]}, {part.n_transitions} tr.", name, part
 
 

@@ -12,6 +12,8 @@ from itertools import product
 import numpy as np
 from scipy.spatial import cKDTree
 
+from lyapest.validation import positive_float
+
 __all__ = ["GhostTree", "GroupedSearch", "kd_tree", "to_box"]
 
 
@@ -19,12 +21,15 @@ def kd_tree(points: np.ndarray, boxsize: np.ndarray | None = None) -> cKDTree:
     """A cKDTree split at the sliding midpoint rather than the median.
 
     The median split (cKDTree's default, ``balanced_tree=True``) cuts
-    clustered recordings into long thin cells; the sliding midpoint keeps
-    cells fat, which the k-NN queries of the local maps prune better: on
-    the double pendulum's 180 000 recorded samples (six scaled coordinates,
-    490 000 ghost-padded points) 8-nearest queries take 27 instead of 42 µs
-    and the tree builds faster. The neighbours found are the same (the
-    search is exact either way).
+    clustered recordings into long thin cells, which prune badly for queries
+    far from the data, as most of a rest-start recording's landscape is; the
+    sliding midpoint keeps cells fat. With the bounded ghost search below,
+    the blend's paths cost 1.4-5 times less on the rest-start recordings
+    and 0.92-1.39 times on random-start ones, whose data fill the grid and
+    where the median split is up to 10 % the better tree
+    (``benchmarks/bench_data_spectrum.py`` section 5). The tree also builds
+    faster. The neighbours found are the same (the search is exact either
+    way).
 
     Parameters
     ----------
@@ -65,6 +70,10 @@ class GhostTree:
     """
 
     def __init__(self, z, box, periodic_tree, margin: float = 0.45) -> None:
+        margin = positive_float(margin, "margin")
+        if margin >= 0.5:
+            # Two copies of one sample would both lie within reach of a query.
+            raise ValueError(f"margin={margin!r} must be below one half of a period")
         periodic = np.flatnonzero(box > 0)
         points, rows = [], []
         for shift in product((0, 1, -1), repeat=periodic.size):

@@ -322,6 +322,14 @@ def test_qr_solution_matches_the_truncated_svd(ridge):
         np.testing.assert_allclose(coef[i], ref, rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.parametrize("margin", [0.5, 0.7, 0.0, -0.1, float("nan")])
+def test_ghost_tree_refuses_a_margin_outside_zero_to_one_half(margin):
+    z = np.random.default_rng(0).uniform(0, 1, size=(20, 2))
+    box = np.array([1.0, 0.0])
+    with pytest.raises(ValueError, match="margin"):
+        GhostTree(z, box, cKDTree(z, boxsize=box), margin=margin)
+
+
 @pytest.mark.parametrize("margin", [0.1, 0.25, 0.45])
 @pytest.mark.parametrize("n_points", [3000, 60])  # dense; sparse: most queries beyond reach
 def test_ghost_tree_finds_the_periodic_neighbours(margin, n_points):
