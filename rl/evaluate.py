@@ -71,6 +71,9 @@ class Evaluation:
         ``last_quarter < threshold``.
     threshold : float
         The success threshold in rad.
+    tip_height : ndarray of shape (n_trajectories, n_steps) or None
+        Height of the tip above the pivot (m) after every step, for systems
+        that have one (the double pendulum: ``l1 + l2`` upright); else None.
     """
 
     distances: np.ndarray
@@ -78,6 +81,7 @@ class Evaluation:
     last_quarter: np.ndarray
     success: np.ndarray
     threshold: float
+    tip_height: np.ndarray | None = None
 
     @property
     def test_error(self) -> float:
@@ -104,6 +108,16 @@ class Evaluation:
             "last_quarter": self.last_quarter.tolist(),
             "success": self.success.tolist(),
             "threshold": self.threshold,
+        } | self._tip_summary()
+
+    def _tip_summary(self) -> dict[str, list[float]]:
+        """Per trajectory the tip's highest point and its mean over the last quarter, m."""
+        if self.tip_height is None:
+            return {}
+        quarter = self.tip_height.shape[1] // 4
+        return {
+            "tip_max": self.tip_height.max(axis=1).tolist(),
+            "tip_last_quarter": self.tip_height[:, -quarter:].mean(axis=1).tolist(),
         }
 
 
@@ -175,10 +189,12 @@ def evaluate_policy(
         len(envs), n_steps
     )
     last_quarter = distances[:, n_steps - n_steps // 4 :].mean(axis=1)
+    height = getattr(sys_obj, "tip_height", None)
     return Evaluation(
         distances=distances,
         errors=distances.mean(axis=1),
         last_quarter=last_quarter,
         success=last_quarter < threshold,
         threshold=float(threshold),
+        tip_height=None if height is None else height(states),
     )

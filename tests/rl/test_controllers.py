@@ -49,6 +49,15 @@ def test_reference_controller_swings_up_and_balances(name, max_error):
     result = evaluate_policy(reference_controller(env), name)
     assert result.success.sum() >= 4
     assert result.test_error < max_error
+    summary = result.summary()
+    if name == "fully_actuated_double_pendulum":
+        # Balanced, the tip stands l1 + l2 = 2 m above the pivot; it starts 2 m below.
+        assert result.tip_height.shape == result.distances.shape
+        assert result.tip_height[:, 0] == pytest.approx(-2.0, abs=0.05)
+        assert np.median(summary["tip_last_quarter"]) == pytest.approx(2.0, abs=0.02)
+        assert max(summary["tip_max"]) <= 2.0 + 1e-9
+    else:
+        assert result.tip_height is None and "tip_max" not in summary
 
 
 def test_unknown_system_is_named():
