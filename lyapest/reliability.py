@@ -24,6 +24,7 @@ with itself under changes that should not move it:
 ``residual``        median relative residual of the local fits (0 good, 1 nothing explained)
 ``degenerate``      fraction of degenerate local fits
 ``dimension``       scalar series: relative change of ``lambda_1`` with one more delay
+``delay``           scalar series (delay above 1): relative change with twice the delay
 ``rise``            scalar series: e-folds the neighbour distances grow in all
 ``fit_tolerance``   scalar series: band of local slopes the fit range needed
 ``methods``         embedded series: relative difference from Rosenstein's ``lambda_1``
@@ -90,22 +91,26 @@ GLOBAL_LIMITS = {
 
 #: Check limits of the scalar maximum exponent (:func:`lyapest.max_lyapunov`).
 #: Chosen on the zoo at 100 points per period and N = 5000, first coordinate
-#: (25 of the 43 estimates more than 25 % off there; the grid and the
+#: (16 of the 43 estimates more than 25 % off there; the grid and the
 #: reasoning are in docs/validation.md), and held out at N = 2·10^4
-#: (benchmarks/results/verdict/scalar.md). At N = 5000 these catch 20 of the
-#: 25 bad estimates and flag none of the 18 good ones; the old limits
-#: (dimension 0.10, halves 0.70, start -1.5) caught 23 and flagged 5 of 18.
-#: Held out at N = 2·10^4 they catch 6 of 10 and flag 3 of 33 (the old: 8 of
-#: 10 and 6 of 33). One more delay coordinate moves good estimates of some
-#: flows and maps by 20-40 % (Ueda, Lorenz-84, Hénon 3-D, Gingerbreadman at
-#: N = 2·10^4), the halves of a series disagree by up to 100 % on good
-#: estimates of slowly mixing systems (Sprott J at N = 5000; Gingerbreadman,
-#: 103 % at N = 2·10^4, is flagged): those limits only catch gross
-#: disagreement. Pairs that start within e^-3 of the
-#: attractor's size have too few e-folds to grow (Thomas at N = 5000: -2.7,
-#: -48 %; good estimates start below -3.1).
+#: (benchmarks/results/verdict/scalar.md). At N = 5000 these catch 12 of the
+#: 16 bad estimates and flag 2 of the 27 good ones; held out at N = 2·10^4
+#: they catch 5 of 7 and flag 6 of 36. One more delay coordinate moves good
+#: estimates of some flows and maps by 20-40 % (Ueda, Lorenz-84, Hénon 3-D,
+#: Gingerbreadman at N = 2·10^4), the halves of a series disagree by up to
+#: 100 % on good estimates of slowly mixing systems: those limits only catch
+#: gross disagreement. Pairs that start within e^-3 of the attractor's size
+#: have too few e-folds to grow (Thomas at N = 5000: -2.7, -48 %; good
+#: estimates start below -3.1).
+#: Twice the delay moves the good flow estimates at N = 5000 by at most 31 %
+#: (Halvorsen; Rucklidge 29 %): the delay limit sits above them, so it flags
+#: none there (and catches none the other checks miss). Held out at
+#: N = 2·10^4 it catches hyperchaotic Chen (+45.5 %, delay 0.51) and flags no
+#: good estimate (the nearest: Thomas and hyperchaotic Lü, 0.31; Ueda, 0.44,
+#: is flagged by after_fit already).
 SCALAR_LIMITS = {
     "dimension": (0.50, "lambda_1 moves by {value:.0%} with one more delay coordinate"),
+    "delay": (0.35, "lambda_1 moves by {value:.0%} with twice the delay"),
     "halves": (1.00, "lambda_1 differs by {value:.0%} between the two halves of the series"),
     "transient": (
         0.75,

@@ -541,9 +541,11 @@ def max_lyapunov(x, dt: float = 1.0, *, checks: bool = True, **kwargs) -> Rosens
     information, the dimension from false nearest neighbours, the Theiler
     window from the mean period, and the curve length and fit range from the
     curve itself. Only ``dt`` needs to be given. The result carries a verdict
-    (:mod:`lyapest.reliability`) from the curve's own checks and from two
+    (:mod:`lyapest.reliability`) from the curve's own checks and from
     reruns: with one more delay coordinate (a dimension too low folds the
-    attractor) and on each half of the series (convergence in ``N``).
+    attractor), with twice the delay where it is above one sample (an
+    exponent is a property of the flow, not of the embedding's window), and on
+    each half of the series (convergence in ``N``).
 
     Parameters
     ----------
@@ -551,7 +553,8 @@ def max_lyapunov(x, dt: float = 1.0, *, checks: bool = True, **kwargs) -> Rosens
     dt : float, default=1.0
         Time per sample.
     checks : bool, default=True
-        Run the reruns behind the verdict (about twice the cost of the estimate).
+        Run the reruns behind the verdict (about three times the cost of the
+        estimate).
     **kwargs
         Passed to :func:`rosenstein` to override a choice.
 
@@ -578,6 +581,9 @@ def max_lyapunov(x, dt: float = 1.0, *, checks: bool = True, **kwargs) -> Rosens
     same.update(lag=res.lag, theiler=res.theiler)
     found = dict(res.verdict.checks)
     found["dimension"] = _change(res.exponent, _rerun(arr, dt, dim=res.dim + 1, **same))
+    if res.lag > 1:  # a delay chosen to unfold oversampled (flow) data; a map's is 1
+        twice = {**same, "lag": 2 * res.lag}
+        found["delay"] = _change(res.exponent, _rerun(arr, dt, dim=res.dim, **twice))
     half = arr.shape[0] // 2
     found["halves"] = _change(
         _rerun(arr[:half], dt, dim=res.dim, **same), _rerun(arr[half:], dt, dim=res.dim, **same)

@@ -155,6 +155,7 @@ def test_chaotic_series_verdict_is_reliable(henon_x):
     res = max_lyapunov(henon_x[0])
     assert res.verdict.status == "reliable" and res.verdict.reasons == ()
     assert set(res.verdict.checks) >= {"dimension", "halves", "separation"}
+    assert "delay" not in res.verdict.checks  # a map's delay is 1: nothing to double
 
 
 def test_explicit_fit_range_and_n_steps(henon_x):

@@ -89,6 +89,32 @@ def test_scalar_verdict_on_zoo_subset(name, status, rel_error):
         assert res.exponent > 0 and res.verdict.checks["transient"] > 0.75, res.verdict
 
 
+@pytest.mark.parametrize(
+    "name, status",
+    [
+        # +34 % (lambda_1 0.729 against 0.546): a slope that mixes the two
+        # positive exponents passed every other check; twice the delay moves
+        # it by 62 %.
+        ("chen_hyperchaos", UNRELIABLE),
+        ("lu", RELIABLE),  # -3.2 %, twice the delay moves it by 6 %
+    ],
+)
+def test_scalar_estimate_that_depends_on_the_delay_is_flagged(name, status):
+    ds = zoo_series(name, n=20_000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = max_lyapunov(ds.states[:, 0], ds.dt)
+    limit = SCALAR_LIMITS["delay"][0]
+    reference = REFERENCES[name]["exponents"][0]
+    error = abs(res.exponent - reference) / reference
+    assert res.verdict.status == status, (res.exponent, reference, res.verdict)
+    if status == UNRELIABLE:
+        assert error > 0.25 and res.verdict.checks["delay"] > limit, res.verdict
+        assert "twice the delay" in str(res.verdict), res.verdict
+    else:
+        assert error < 0.10 and res.verdict.checks["delay"] < limit / 2, res.verdict
+
+
 def test_weak_chaos_is_not_reported_as_no_chaos():
     """Moore-Spiegel (lambda_1 T = 0.26) at N = 2e4 used to read "no chaos detected".
 
