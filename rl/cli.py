@@ -7,7 +7,7 @@ Usage::
     suple evaluate RUN_DIR [--checkpoints final|best|all]
     suple sweep CONFIG.yaml [--workers 2 | --dask tcp://HOST:8786] [--rewards LABEL ...]
                 [--seeds N ...] [--dry-run]
-    suple table RESULTS_DIR [--out DIR]
+    suple table RESULTS_DIR [--out DIR] [--rewards LABEL ...] [--rollouts]
 
 A bad command line prints ``suple: error: ...`` and exits with status 2; a
 value the library refuses (an unknown system, reward or source, a bad YAML
@@ -235,6 +235,9 @@ def _add_table(sub) -> None:
     p.add_argument("--out", help="output folder (default RESULTS_DIR)")
     p.add_argument("--no-plots", action="store_true")
     p.add_argument("--rollouts", action="store_true", help="also draw the best run of each reward")
+    p.add_argument(
+        "--rewards", nargs="+", metavar="LABEL", help="only these rows (e.g. suple-dataset+cap)"
+    )
     p.set_defaults(run=_run_table)
 
 
@@ -246,7 +249,11 @@ def _run_table(args) -> int:
 
         one_thread()
     written = write_table(
-        args.results_dir, args.out, plots=not args.no_plots, rollouts=args.rollouts
+        args.results_dir,
+        args.out,
+        plots=not args.no_plots,
+        rollouts=args.rollouts,
+        rewards=args.rewards,
     )
     print(written["table"], end="")
     for path in written["files"]:

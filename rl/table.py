@@ -292,6 +292,7 @@ def write_table(
     *,
     plots: bool = True,
     rollouts: bool = False,
+    rewards: Sequence[str] | None = None,
 ) -> dict[str, Any]:
     """Write ``table.md``, ``runs.csv``, ``curves.csv`` and the learning-curve plots.
 
@@ -303,6 +304,9 @@ def write_table(
     plots : bool, default=True
     rollouts : bool, default=False
         Also draw the best run of each reward (see the module docstring).
+    rewards : sequence of str, optional
+        Only these rows (reward labels as in the table, e.g.
+        ``"suple-dataset+cap"``), in the table's order; default all.
 
     Returns
     -------
@@ -311,6 +315,19 @@ def write_table(
         ``unfinished``, ``skipped`` (runs not drawn: no checkpoint).
     """
     rows, unfinished = load_results(results_dir)
+    if rewards is not None:
+        found = dict.fromkeys(r.group for r in rows)
+        if missing := [name for name in rewards if name not in found]:
+            raise ValueError(
+                f"{results_dir} has no finished run of {', '.join(missing)}; its rewards: "
+                f"{', '.join(found)}"
+            )
+        done = {r.path for r in rows}
+        rows = [r for r in rows if r.group in set(rewards)]
+        # Unfinished runs of these rewards: their folders (system/label/seedN) name the label.
+        labels = {name.removesuffix("+random-reset") for name in rewards}
+        started = {c.parent for c in Path(results_dir).rglob("config.json")} - done
+        unfinished = sum(run.parent.name in labels for run in started)
     out_dir = Path(results_dir if out is None else out)
     table = markdown_table(rows)
     note = (

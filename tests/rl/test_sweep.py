@@ -9,7 +9,14 @@ pytest.importorskip("stable_baselines3")
 
 from rl.cli import main  # noqa: E402
 from rl.sweep import SweepConfig, parse_label, run_sweep  # noqa: E402
-from rl.table import RunRow, _curves_title, compute_note, load_results, markdown_table  # noqa: E402
+from rl.table import (  # noqa: E402
+    RunRow,
+    _curves_title,
+    compute_note,
+    load_results,
+    markdown_table,
+    write_table,
+)
 from rl.train import RESULT_FILE  # noqa: E402
 
 TINY = {
@@ -332,6 +339,21 @@ def test_the_table_accounts_for_training_compute():
         "included."
     )
     assert compute_note(rows[-1:]) == "Training compute: not recorded by these runs."
+
+
+def test_the_table_of_chosen_rewards_from_the_committed_runs(tmp_path):
+    # The physical double pendulum's committed runs (docs/results): the trust
+    # comparison's rows alone, with the numbers of its full table.
+    runs = Path(__file__).resolve().parents[2] / "docs/results/runs/physical_double_pendulum"
+    written = write_table(
+        runs, tmp_path, plots=False, rewards=["suple-dataset+cap", "suple-dataset"]
+    )
+    rows = [line for line in written["table"].splitlines() if line.startswith("| double_")]
+    assert [line.split(" | ")[1] for line in rows] == ["suple-dataset", "suple-dataset+cap"]
+    assert "| 3.170 ± 0.331 | 0% (0/15) |" in rows[0] and "| 3.321 ± 0.091 |" in rows[1]
+    assert written["runs"] == 6 and (tmp_path / "table.md").read_text() == written["table"]
+    with pytest.raises(ValueError, match="no finished run of suple-model\\+cap; its rewards: "):
+        write_table(runs, tmp_path, plots=False, rewards=["suple-model+cap"])
 
 
 def test_the_curves_title_says_how_the_runs_were_trained():
