@@ -12,7 +12,7 @@ from itertools import product
 import numpy as np
 from scipy.spatial import cKDTree
 
-from lyapest.validation import positive_float
+from lyapest.validation import check_real
 
 __all__ = ["GhostTree", "GroupedSearch", "kd_tree", "to_box"]
 
@@ -70,10 +70,9 @@ class GhostTree:
     """
 
     def __init__(self, z, box, periodic_tree, margin: float = 0.45) -> None:
-        margin = positive_float(margin, "margin")
-        if margin >= 0.5:
-            # Two copies of one sample would both lie within reach of a query.
-            raise ValueError(f"margin={margin!r} must be below one half of a period")
+        # At half a period or more, two copies of one sample would both lie within
+        # reach of a query.
+        margin = check_real(margin, "margin", 0, 0.5, low_inclusive=False, high_inclusive=False)
         periodic = np.flatnonzero(box > 0)
         points, rows = [], []
         for shift in product((0, 1, -1), repeat=periodic.size):
