@@ -37,6 +37,7 @@ __all__ = [
     "N_TEST_TRAJECTORIES",
     "Evaluation",
     "evaluate_policy",
+    "last_quarter_mean",
 ]
 
 #: Success: mean distance to upright over the last quarter of a test episode
@@ -111,14 +112,28 @@ class Evaluation:
         } | self._tip_summary()
 
     def _tip_summary(self) -> dict[str, list[float]]:
-        """Per trajectory the tip's highest point and its mean over the last quarter, m."""
         if self.tip_height is None:
             return {}
-        quarter = self.tip_height.shape[1] // 4
         return {
-            "tip_max": self.tip_height.max(axis=1).tolist(),
-            "tip_last_quarter": self.tip_height[:, -quarter:].mean(axis=1).tolist(),
+            "tip_max": self.tip_max.tolist(),
+            "tip_last_quarter": self.tip_last_quarter.tolist(),
         }
+
+    @property
+    def tip_max(self) -> np.ndarray | None:
+        """Highest tip of each trajectory, m, shape (n_trajectories,); None without a tip."""
+        return None if self.tip_height is None else self.tip_height.max(axis=1)
+
+    @property
+    def tip_last_quarter(self) -> np.ndarray | None:
+        """Mean tip height over each trajectory's last quarter, m; None without a tip."""
+        return None if self.tip_height is None else last_quarter_mean(self.tip_height)
+
+
+def last_quarter_mean(values: np.ndarray) -> np.ndarray:
+    """Mean over the last quarter of the steps (the last axis): the success window."""
+    n_steps = values.shape[-1]
+    return values[..., n_steps - n_steps // 4 :].mean(axis=-1)
 
 
 def evaluate_policy(
@@ -188,7 +203,7 @@ def evaluate_policy(
     distances = upright_error(sys_obj, states.reshape(-1, sys_obj.state_dim)).reshape(
         len(envs), n_steps
     )
-    last_quarter = distances[:, n_steps - n_steps // 4 :].mean(axis=1)
+    last_quarter = last_quarter_mean(distances)
     height = getattr(sys_obj, "tip_height", None)
     return Evaluation(
         distances=distances,

@@ -20,7 +20,7 @@ import numpy as np
 
 from lyapest.atomic import atomic_path
 from rl import tasks
-from rl.evaluate import SUCCESS_THRESHOLD, TEST_SEED, Policy
+from rl.evaluate import SUCCESS_THRESHOLD, TEST_SEED, Policy, last_quarter_mean
 from rl.rewards import upright_error
 
 __all__ = ["Rollout", "rollout", "plot_rollout", "rollout_run"]
@@ -203,7 +203,7 @@ def rollout_run(
     step, path = chosen["final" if checkpoint == "final" else "best_by_train_reward"]
     model = load_agent(config.algorithm, path)
     result = rollout(model, config.system, n_frames=n_frames, env_kwargs=config.env_kwargs())
-    last = result.distances[-(result.distances.size // 4) :].mean()
+    last = float(last_quarter_mean(result.distances))
     title = (
         f"{config.system}, {config.label}"
         f"{', random resets' if config.random_reset else ''}, seed {config.seed}, "

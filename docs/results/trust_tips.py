@@ -61,12 +61,11 @@ def tips(run: Path) -> dict:
         recorded = json.loads(record.read_text())["final"]["test_error"]
         if not np.isclose(ev.test_error, recorded, rtol=1e-6, atol=1e-9):
             raise RuntimeError(f"{run}: test error {ev.test_error}, {recorded} in {record}")
-    quarter = ev.tip_height.shape[1] // 4
     return {
         "test_error": ev.test_error,
         "success": int(ev.success.sum()),
-        "tip_max": ev.tip_height.max(axis=1),
-        "tip_last_quarter": ev.tip_height[:, -quarter:].mean(axis=1),
+        "tip_max": ev.tip_max,
+        "tip_last_quarter": ev.tip_last_quarter,
     }
 
 
