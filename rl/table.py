@@ -121,32 +121,38 @@ class RunRow:
         return next((int(p["step"]) for p in self.curve if float(p["success_rate"]) >= 1.0), None)
 
 
-def load_results(results_dir: str | os.PathLike) -> tuple[list[RunRow], int]:
+def load_results(
+    results_dir: str | os.PathLike, rewards: Sequence[str] | None = None
+) -> tuple[list[RunRow], int]:
     """Every finished run under a folder.
 
     Parameters
     ----------
     results_dir : str or PathLike
+    rewards : sequence of str, optional
+        Only the runs of these rewards (labels as in the table, e.g.
+        ``"suple-dataset+cap"``); default all.
 
     Returns
     -------
     rows : list of RunRow
         Sorted by system, reward, seed.
     unfinished : int
-        Run folders (with ``config.json``) that have no ``result.json`` yet.
+        Run folders (with ``config.json``) of those rewards that have no
+        ``result.json`` yet.
 
     Raises
     ------
     ValueError
-        If the folder does not exist or holds no run at all.
+        If the folder does not exist or holds no run at all, or no finished
+        run of a reward asked for (naming those it has).
     """
     root = Path(results_dir)
     if not root.is_dir():
         raise ValueError(f"results folder {root}: no such folder")
     rows = [_row(path) for path in sorted(root.rglob(RESULT_FILE))]
-    started = {p.parent for p in root.rglob("config.json")}
-    unfinished = len(started - {r.path for r in rows})
-    if not rows and not unfinished:
+    started = {p.parent for p in root.rglob("config.json")} - {r.path for r in rows}
+    if not rows and not started:
         raise ValueError(f"{root} holds no training run (no result.json or config.json below it)")
     rows.sort(
         key=lambda r: (
@@ -156,7 +162,19 @@ def load_results(results_dir: str | os.PathLike) -> tuple[list[RunRow], int]:
             r.seed,
         )
     )
-    return rows, unfinished
+    if rewards is not None:
+        found = dict.fromkeys(r.group for r in rows)
+        if missing := [name for name in rewards if name not in found]:
+            raise ValueError(
+                f"{root} has no finished run of {', '.join(missing)}; its rewards: "
+                f"{', '.join(found)}"
+            )
+        chosen = set(rewards)
+        rows = [r for r in rows if r.group in chosen]
+        # An unfinished run has no row yet: its folder (system/label/seedN) names the label.
+        labels = {name.removesuffix("+random-reset") for name in chosen}
+        started = {run for run in started if run.parent.name in labels}
+    return rows, len(started)
 
 
 def _row(path: Path) -> RunRow:
@@ -305,8 +323,7 @@ def write_table(
     rollouts : bool, default=False
         Also draw the best run of each reward (see the module docstring).
     rewards : sequence of str, optional
-        Only these rows (reward labels as in the table, e.g.
-        ``"suple-dataset+cap"``), in the table's order; default all.
+        Only these rows, in the table's order (see :func:`load_results`).
 
     Returns
     -------
@@ -314,20 +331,7 @@ def write_table(
         ``table`` (the Markdown), ``files`` (paths written), ``runs``,
         ``unfinished``, ``skipped`` (runs not drawn: no checkpoint).
     """
-    rows, unfinished = load_results(results_dir)
-    if rewards is not None:
-        found = dict.fromkeys(r.group for r in rows)
-        if missing := [name for name in rewards if name not in found]:
-            raise ValueError(
-                f"{results_dir} has no finished run of {', '.join(missing)}; its rewards: "
-                f"{', '.join(found)}"
-            )
-        done = {r.path for r in rows}
-        rows = [r for r in rows if r.group in set(rewards)]
-        # Unfinished runs of these rewards: their folders (system/label/seedN) name the label.
-        labels = {name.removesuffix("+random-reset") for name in rewards}
-        started = {c.parent for c in Path(results_dir).rglob("config.json")} - done
-        unfinished = sum(run.parent.name in labels for run in started)
+    rows, unfinished = load_results(results_dir, rewards)
     out_dir = Path(results_dir if out is None else out)
     table = markdown_table(rows)
     note = (
