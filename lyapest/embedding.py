@@ -280,6 +280,10 @@ def mutual_information_lag(x, max_lag: int | None = None, bins: int | None = Non
     return int(below[0]) + 1 if below.size else max_lag
 
 
+#: Largest automatic delay of a flow, as a fraction of its mean period.
+MAX_LAG_PERIODS = 0.25
+
+
 def default_lag(x) -> int:
     """The delay the automatic choices use: 1 for a map, the mutual information's otherwise.
 
@@ -290,6 +294,15 @@ def default_lag(x) -> int:
     minimum of its noise there, gave delays of 5 to 77 iterations, and
     Rosenstein's method then found no chaos on five of them.
 
+    A flow's delay is at most :data:`MAX_LAG_PERIODS` (a quarter) of its mean
+    period (:func:`mean_period`): an oscillation's delay coordinates are
+    closest to orthogonal at a quarter period (where the autocorrelation of
+    a sine first vanishes), and longer delays fold them back together. On
+    the benchmark zoo (100 points per mean period, ``N = 2·10^4``) the mutual
+    information's first minimum lay beyond it on five flows, up to 0.76 of a
+    period on hyperchaotic Rössler, whose Rosenstein estimate was then 31 %
+    low, and 5 % low at a quarter period (docs/validation.md).
+
     Parameters
     ----------
     x : array_like of shape (N,)
@@ -299,7 +312,10 @@ def default_lag(x) -> int:
     int
     """
     arr = as_series(x, allow_2d=False)
-    return mutual_information_lag(arr) if looks_like_flow(arr[:, None]) else 1
+    if not looks_like_flow(arr[:, None]):
+        return 1
+    cap = max(1, int(round(MAX_LAG_PERIODS * mean_period(arr))))
+    return min(mutual_information_lag(arr), cap)
 
 
 def mean_period(x) -> float:

@@ -416,11 +416,7 @@ def rosenstein(
     # when they spread over the attractor, far below 0 when they stay close.
     checks["rise"] = float(np.max(div) - div[0])
     if smooth and fit_range is not None:
-        # How much of the first mean period is still ahead where the fit
-        # starts: a flow's fresh pairs separate fast while their separation
-        # turns to the unstable direction, and a slope fitted there is not
-        # lambda_1 (Moore-Spiegel at N = 5000: a fit from step 1, +1042 %).
-        checks["transient"] = float(max(0.0, 1.0 - fit_range[0] / period))
+        checks["transient"] = _transient(fit_range[0], period)
     if fit_range is not None and checks["rise"] > 0:
         # Share of the curve's rise still to come after the fit: near 0 when
         # the fitted stage runs into saturation, large when the curve rises
@@ -448,6 +444,8 @@ def rosenstein(
         time[fit_range[0] : fit_range[1]], div[fit_range[0] : fit_range[1]], 1
     )
     exponent, intercept = float(slope), float(intercept)
+    if "transient" in checks and exponent > 0:
+        checks["transient"] = _transient(fit_range[0], period, 1.0 / (exponent * dt))
     return RosensteinResult(
         exponent=exponent,
         divergence=div,
@@ -462,6 +460,26 @@ def rosenstein(
         subsample=subsample,
         verdict=judge(checks, SCALAR_LIMITS),
     )
+
+
+def _transient(start: int, period: float, lyapunov_time: float = np.inf) -> float:
+    """Share of a flow's turning time still ahead where the fit starts (0 to 1).
+
+    Fresh pairs of a flow separate fast while their separation turns to the
+    unstable direction, and a slope fitted there is not lambda_1
+    (Moore-Spiegel at N = 5000: a fit from step 1, +1042 %). The turn takes
+    about a mean period, or one Lyapunov time where that is shorter: Chua's
+    flow (lambda_1 T = 2.8) has its exponential stage inside the first
+    period, and a fit from 0.17 of it is 3.5 % off.
+
+    Parameters
+    ----------
+    start : int
+        First sample of the fit range.
+    period, lyapunov_time : float
+        Mean period and ``1 / lambda_1`` of the fit, in samples.
+    """
+    return float(max(0.0, 1.0 - start / min(period, lyapunov_time)))
 
 
 def _unmeasured(checks, div, count, dim, lag, theiler, dt, subsample) -> RosensteinResult:
