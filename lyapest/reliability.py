@@ -30,7 +30,7 @@ with itself under changes that should not move it:
 ``methods``         embedded series: relative difference from Rosenstein's ``lambda_1``
 ``separation``      scalar series: log of the pairs' final distance over the attractor's size
 ``start``           scalar series: log of the pairs' initial distance over the attractor's size
-``transient``       scalar flows: share of the first mean period (or Lyapunov time) left at the fit's start
+``transient``       scalar flows: share of min(mean period, 1/lambda_1) left where the fit starts
 ``after_fit``       scalar series: share of the curve's rise still to come after the fit
 ==================  =================================================================
 

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from lyapest import SampleLyapunov, TrajectoryDataset, max_lyapunov
+from lyapest.embedding import default_lag, mean_period, mutual_information_lag
 from lyapest.reliability import RELIABLE, SCALAR_LIMITS, UNRELIABLE
 from lyapest.systems import zoo
 
@@ -172,3 +173,43 @@ def test_a_fit_the_curve_outgrows_is_flagged():
     assert res.verdict.status == UNRELIABLE
     assert res.verdict.checks["after_fit"] > SCALAR_LIMITS["after_fit"][0]
     assert "after the fit range" in str(res.verdict)
+
+
+def test_a_flow_delay_is_at_most_a_quarter_of_its_mean_period():
+    """Hyperchaotic Rössler at N = 2e4: the mutual information's first minimum
+    lies beyond two mean periods (252 samples against a period of 106).
+
+    Delay coordinates that far apart fold the attractor: the benchmark's
+    series gave -31 % with the mutual information's 76 samples. At a quarter
+    period (26 samples) the estimate is -1.4 %.
+    """
+    ds = zoo_series("rossler_hyperchaos", n=20_000)
+    x = ds.states[:, 0]
+    period = mean_period(x)
+    assert mutual_information_lag(x) > period  # the premise: a delay past the mean period
+    assert default_lag(x) == round(0.25 * period)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = max_lyapunov(x, ds.dt)
+    reference = REFERENCES["rossler_hyperchaos"]["exponents"][0]
+    assert res.lag == default_lag(x)
+    assert abs(res.exponent - reference) / reference < 0.10, (res.exponent, reference)
+
+
+def test_a_fit_within_the_first_lyapunov_time_of_a_strongly_chaotic_flow_is_trusted():
+    """Chua's flow (lambda_1 T = 2.8) at N = 2e4: its exponential stage lies in the first period.
+
+    The fit starts at 0.19 of a mean period, which the transient check
+    measured against the period alone and flagged (+7.4 %, a good estimate);
+    against the Lyapunov time (0.32 of a period) the fit starts after the turn.
+    """
+    ds = zoo_series("chua", n=20_000)
+    x = ds.states[:, 0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = max_lyapunov(x, ds.dt)
+    reference = REFERENCES["chua"]["exponents"][0]
+    assert res.fit_range[0] < 0.25 * mean_period(x)  # the premise: early in the first period
+    assert abs(res.exponent - reference) / reference < 0.10, (res.exponent, reference)
+    assert res.verdict.status == RELIABLE, res.verdict
+    assert res.verdict.checks["transient"] < SCALAR_LIMITS["transient"][0]
