@@ -94,8 +94,11 @@ GLOBAL_LIMITS = {
 #: (16 of the 43 estimates more than 25 % off there; the grid and the
 #: reasoning are in docs/validation.md), and held out at N = 2·10^4
 #: (benchmarks/results/verdict/scalar.md). At N = 5000 these catch 12 of the
-#: 16 bad estimates and flag 2 of the 27 good ones; held out at N = 2·10^4
-#: they catch 5 of 7 and flag 6 of 36. One more delay coordinate moves good
+#: 16 bad estimates and flag 2 of the 27 good ones; at N = 2·10^4 they
+#: caught 5 of 7 and flagged 6 of 36, and catch 6 of 6 and flag 5 of 37
+#: since the quarter-period delay cap and the transient's Lyapunov time
+#: (session 9, made after seeing that cell's misses: it no longer holds
+#: them out). One more delay coordinate moves good
 #: estimates of some flows and maps by 20-40 % (Ueda, Lorenz-84, Hénon 3-D,
 #: Gingerbreadman at N = 2·10^4), the halves of a series disagree by up to
 #: 100 % on good estimates of slowly mixing systems: those limits only catch
