@@ -7,8 +7,8 @@
 #   suple sweep docs/results/sweep_physical_double_pendulum_random_reset.yaml
 #   suple table docs/results/runs/physical_double_pendulum_random_reset --out docs/results/physical_double_pendulum_random_reset
 #
-# 6 of 18 runs committed (SuPLE-model and quadratic, session 7, about 9 training
-# CPU-minutes each); the rest resumes. The remaining 12 about 3 CPU-hours.
+# All 18 runs committed (sessions 7-9; 3.74 training CPU-hours, 1.43 of them
+# in the three online runs).
 results_dir: docs/results/runs/physical_double_pendulum_random_reset
 systems: [double_pendulum]
 rewards: [suple-model, suple-dataset, suple-online, maxle-dataset, quadratic, sparse]
