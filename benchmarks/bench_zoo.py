@@ -34,6 +34,7 @@ Run (default cell: 100 points per period, N = 2·10^4, no noise, full + scalar +
 
     PYTHONPATH=$PWD .venv/bin/python benchmarks/bench_zoo.py
     ... --rates 20 50 100 200 --lengths 5000 20000 100000 --noise 0 0.005 0.02
+    ... --summarize benchmarks/results/zoo   # aggregates and zoo.md again, from zoo.json
 """
 
 from __future__ import annotations
@@ -204,6 +205,8 @@ def summarize(rows: list[dict], refs: dict) -> dict:
     """Aggregates per (cell, kind, estimator)."""
     groups: dict[tuple, list[float]] = {}
     zeros: dict[tuple, int] = {}
+    trusted: dict[tuple, list[bool]] = {}  # the verdict said "reliable"
+    no_chaos: dict[tuple, list[bool]] = {}
     for row in rows:
         kind = "flow" if zoo.get(row["name"]).is_flow else "map"
         lam_ref = refs[row["name"]]["exponents"][0]
@@ -215,11 +218,26 @@ def summarize(rows: list[dict], refs: dict) -> dict:
             key = (row["rate"], row["n"], row["noise"], kind, est)
             groups.setdefault(key, []).append(relative_error(row[est]["lambda1"], lam_ref))
             zeros[key] = zeros.get(key, 0) + int(row[est]["lambda1"] == 0.0)
+            verdict = row[est].get("verdict", "")
+            trusted.setdefault(key, []).append(verdict == "reliable")
+            no_chaos.setdefault(key, []).append(verdict.startswith("no chaos"))
     out = []
     for key, errs in sorted(groups.items()):
         a = np.abs(np.array(errs))
         a = np.where(np.isnan(a), np.inf, a)  # unmeasured (NaN): as far off as can be
         rate, n, noise, kind, est = key
+        # A verdict per estimate (nolds has none): bad = more than 25 % off or
+        # "no chaos" on a chaotic series; caught / flagged = not "reliable".
+        verdict = {}
+        if est != "nolds":
+            ok = np.array(trusted[key])
+            bad = ~(a <= 0.25) | np.array(no_chaos[key])
+            verdict = {
+                "bad": int(bad.sum()),
+                "bad_caught": int((bad & ~ok).sum()),
+                "good": int((~bad).sum()),
+                "good_flagged": int((~bad & ~ok).sum()),
+            }
         out.append(
             {
                 "rate": rate,
@@ -232,6 +250,7 @@ def summarize(rows: list[dict], refs: dict) -> dict:
                 "within_10": int((a <= 0.10).sum()),
                 "within_25": int((a <= 0.25).sum()),
                 "reported_zero": zeros[key],
+                **verdict,
             }
         )
     return {"aggregates": out}
@@ -268,14 +287,16 @@ def markdown(rows: list[dict], refs: dict, aggregates: list[dict]) -> str:
         lines.append("")
     lines += [
         "| cell | kind | estimator | systems | median abs error | within 10 % | within 25 % "
-        "| reported 0 |",
-        "|---|---|---|---|---|---|---|---|",
+        "| reported 0 | bad caught | good flagged |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for a in aggregates:
+        caught = f"{a['bad_caught']} of {a['bad']}" if "bad" in a else "-"
+        flagged = f"{a['good_flagged']} of {a['good']}" if "good" in a else "-"
         lines.append(
             f"| {a['rate']}/T, N={a['n']}, noise {100 * a['noise']:g}% | {a['kind']} | "
             f"{a['estimator']} | {a['systems']} | {100 * a['median_abs_error']:.1f}% | "
-            f"{a['within_10']} | {a['within_25']} | {a['reported_zero']} |"
+            f"{a['within_10']} | {a['within_25']} | {a['reported_zero']} | {caught} | {flagged} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -297,7 +318,15 @@ def main(argv=None) -> int:
     p.add_argument("--nolds-n", type=int, default=5000, help="samples given to nolds (0: all)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--out", default=str(HERE / "results" / "zoo"))
+    p.add_argument(
+        "--summarize",
+        metavar="DIR",
+        default=None,
+        help="recompute the aggregates and zoo.md of DIR/zoo.json without rerunning",
+    )
     args = p.parse_args(argv)
+    if args.summarize:
+        return resummarize(Path(args.summarize))
 
     names = args.systems or zoo.available()
     t_start = time.perf_counter()
@@ -347,6 +376,20 @@ def main(argv=None) -> int:
     print(
         f"wrote {out / 'zoo.json'} and {out / 'zoo.md'} ({seconds:.0f} s, {args.workers} workers)"
     )
+    return 0
+
+
+def resummarize(out: Path) -> int:
+    """Rewrite ``out/zoo.json``'s aggregates and ``out/zoo.md`` from its stored rows."""
+    data = json.loads((out / "zoo.json").read_text())
+    refs = json.loads(REFERENCES.read_text())
+    summary = summarize(data["rows"], refs)
+    text = markdown(data["rows"], refs, summary["aggregates"])
+    (out / "zoo.json").write_text(
+        json.dumps({"meta": data["meta"], "rows": data["rows"], **summary}, indent=1) + "\n"
+    )
+    (out / "zoo.md").write_text(text)
+    print(text)
     return 0
 
 
