@@ -39,11 +39,16 @@ from lyapest import SampleLyapunov, TrajectoryDataset, max_lyapunov, systems
 from lyapest.reliability import GLOBAL_LIMITS, RELIABLE, SCALAR_LIMITS, judge
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_zoo import _map, load_references, make_series  # noqa: E402  (sibling script)
+from bench_zoo import (  # noqa: E402  (sibling script)
+    BAD,
+    _map,
+    load_references,
+    make_series,
+    verdict_counts,
+)
 
 zoo = systems.zoo
 HERE = Path(__file__).resolve().parent
-BAD = 0.25  # an estimate more than 25 % off is bad
 LIMITS = {"full": GLOBAL_LIMITS, "scalar": SCALAR_LIMITS}
 
 
@@ -99,20 +104,17 @@ def confusion(rows: list[dict]) -> list[dict]:
             err = np.array([abs(r[est]["lambda1"] - r["ref"]) / abs(r["ref"]) for r in sel])
             nochaos = np.array([r[est]["status"] == "no chaos detected" for r in sel])
             bad = ~(err <= BAD) | nochaos  # NaN (chaos, but no measurement) is bad
-            status = np.array([rejudge(r, est) for r in sel])
-            flagged = status != RELIABLE
+            flagged = np.array([rejudge(r, est) for r in sel]) != RELIABLE
+            counts = verdict_counts(err, nochaos, ~flagged)
             out.append(
                 {
                     "estimator": est,
                     "kind": kind,
                     "systems": len(sel),
                     "within_10": int((err <= 0.10).sum()),
-                    "within_25": int((~bad).sum()),
+                    "within_25": counts["good"],
                     "no_chaos": int(nochaos.sum()),
-                    "bad": int(bad.sum()),
-                    "bad_caught": int((bad & flagged).sum()),
-                    "good": int((~bad).sum()),
-                    "good_flagged": int((~bad & flagged).sum()),
+                    **counts,
                     "missed": [
                         r["name"] for r, b, f in zip(sel, bad, flagged, strict=True) if b and not f
                     ],

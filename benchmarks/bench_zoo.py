@@ -201,6 +201,33 @@ def relative_error(value, ref):
     return (value - ref) / abs(ref)
 
 
+#: An estimate more than this far off the model's lambda_1 is bad.
+BAD = 0.25
+
+
+def verdict_counts(abs_error, no_chaos, trusted) -> dict:
+    """The verdict against the truth: bad estimates caught, good ones flagged.
+
+    Bad: more than :data:`BAD` off (NaN counts as off) or "no chaos" on a
+    chaotic series; caught or flagged: not ``"reliable"``.
+
+    Parameters
+    ----------
+    abs_error : ndarray of shape (n,)
+        ``|lambda_1 - reference| / |reference|``.
+    no_chaos, trusted : ndarray of bool of shape (n,)
+        The verdict said "no chaos detected" / "reliable".
+    """
+    bad = ~(np.asarray(abs_error) <= BAD) | np.asarray(no_chaos, dtype=bool)
+    flagged = ~np.asarray(trusted, dtype=bool)
+    return {
+        "bad": int(bad.sum()),
+        "bad_caught": int((bad & flagged).sum()),
+        "good": int((~bad).sum()),
+        "good_flagged": int((~bad & flagged).sum()),
+    }
+
+
 def summarize(rows: list[dict], refs: dict) -> dict:
     """Aggregates per (cell, kind, estimator)."""
     groups: dict[tuple, list[float]] = {}
@@ -226,18 +253,8 @@ def summarize(rows: list[dict], refs: dict) -> dict:
         a = np.abs(np.array(errs))
         a = np.where(np.isnan(a), np.inf, a)  # unmeasured (NaN): as far off as can be
         rate, n, noise, kind, est = key
-        # A verdict per estimate (nolds has none): bad = more than 25 % off or
-        # "no chaos" on a chaotic series; caught / flagged = not "reliable".
-        verdict = {}
-        if est != "nolds":
-            ok = np.array(trusted[key])
-            bad = ~(a <= 0.25) | np.array(no_chaos[key])
-            verdict = {
-                "bad": int(bad.sum()),
-                "bad_caught": int((bad & ~ok).sum()),
-                "good": int((~bad).sum()),
-                "good_flagged": int((~bad & ~ok).sum()),
-            }
+        # nolds gives no verdict.
+        verdict = {} if est == "nolds" else verdict_counts(a, no_chaos[key], trusted[key])
         out.append(
             {
                 "rate": rate,
@@ -362,34 +379,32 @@ def main(argv=None) -> int:
     # Big cells first, so that the pool does not end waiting on one slow task.
     tasks.sort(key=lambda t: -t["n"] * zoo.get(t["name"]).state_dim)
     rows = [row for _, row in _map(run_cell, tasks, args.workers, "cells")]
-    summary = summarize(rows, refs)
-    text = markdown(rows, refs, summary["aggregates"])
-    print(text)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     seconds = time.perf_counter() - t_start
     meta = {"argv": sys.argv[1:], "seconds": seconds, "workers": args.workers}
-    (out / "zoo.json").write_text(
-        json.dumps({"meta": meta, "rows": rows, **summary}, indent=1) + "\n"
-    )
-    (out / "zoo.md").write_text(text)
+    write_results(out, meta, rows, refs)
     print(
         f"wrote {out / 'zoo.json'} and {out / 'zoo.md'} ({seconds:.0f} s, {args.workers} workers)"
     )
     return 0
 
 
+def write_results(out: Path, meta: dict, rows: list[dict], refs: dict) -> None:
+    """Aggregate ``rows``, print the tables, write ``out/zoo.json`` and ``out/zoo.md``."""
+    summary = summarize(rows, refs)
+    text = markdown(rows, refs, summary["aggregates"])
+    print(text)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "zoo.json").write_text(
+        json.dumps({"meta": meta, "rows": rows, **summary}, indent=1) + "\n"
+    )
+    (out / "zoo.md").write_text(text)
+
+
 def resummarize(out: Path) -> int:
     """Rewrite ``out/zoo.json``'s aggregates and ``out/zoo.md`` from its stored rows."""
     data = json.loads((out / "zoo.json").read_text())
-    refs = json.loads(REFERENCES.read_text())
-    summary = summarize(data["rows"], refs)
-    text = markdown(data["rows"], refs, summary["aggregates"])
-    (out / "zoo.json").write_text(
-        json.dumps({"meta": data["meta"], "rows": data["rows"], **summary}, indent=1) + "\n"
-    )
-    (out / "zoo.md").write_text(text)
-    print(text)
+    write_results(out, data["meta"], data["rows"], json.loads(REFERENCES.read_text()))
     return 0
 
 
