@@ -47,6 +47,9 @@ from rl.train import RESULT_FILE
 
 __all__ = ["RunRow", "load_results", "markdown_table", "write_table", "LABEL_ORDER"]
 
+#: Suffix of a reward's row label for runs trained from random resets.
+RANDOM_RESET = "+random-reset"
+
 #: Order of the rewards in tables and legends (with random resets after the
 #: rest); others follow alphabetically.
 LABEL_ORDER = (
@@ -113,7 +116,7 @@ class RunRow:
     @property
     def group(self) -> str:
         """The reward label, with ``+random-reset`` for the ablation."""
-        return self.label + ("+random-reset" if self.random_reset else "")
+        return self.label + (RANDOM_RESET if self.random_reset else "")
 
     @property
     def first_solved(self) -> int | None:
@@ -172,7 +175,7 @@ def load_results(
         chosen = set(rewards)
         rows = [r for r in rows if r.group in chosen]
         # An unfinished run has no row yet: its folder (system/label/seedN) names the label.
-        labels = {name.removesuffix("+random-reset") for name in chosen}
+        labels = {name.removesuffix(RANDOM_RESET) for name in chosen}
         started = {run for run in started if run.parent.name in labels}
     return rows, len(started)
 
