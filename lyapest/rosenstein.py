@@ -415,8 +415,6 @@ def rosenstein(
     # distance at saturation over the RMS radius of the delay vectors): near 0
     # when they spread over the attractor, far below 0 when they stay close.
     checks["rise"] = float(np.max(div) - div[0])
-    if smooth and fit_range is not None:
-        checks["transient"] = _transient(fit_range[0], period)
     if fit_range is not None and checks["rise"] > 0:
         # Share of the curve's rise still to come after the fit: near 0 when
         # the fitted stage runs into saturation, large when the curve rises
@@ -444,8 +442,9 @@ def rosenstein(
         time[fit_range[0] : fit_range[1]], div[fit_range[0] : fit_range[1]], 1
     )
     exponent, intercept = float(slope), float(intercept)
-    if "transient" in checks and exponent > 0:
-        checks["transient"] = _transient(fit_range[0], period, 1.0 / (exponent * dt))
+    if smooth:
+        lyapunov_time = 1.0 / (exponent * dt) if exponent > 0 else np.inf
+        checks["transient"] = _transient(fit_range[0], period, lyapunov_time)
     return RosensteinResult(
         exponent=exponent,
         divergence=div,
@@ -462,7 +461,7 @@ def rosenstein(
     )
 
 
-def _transient(start: int, period: float, lyapunov_time: float = np.inf) -> float:
+def _transient(start: int, period: float, lyapunov_time: float) -> float:
     """Share of a flow's turning time still ahead where the fit starts (0 to 1).
 
     Fresh pairs of a flow separate fast while their separation turns to the
