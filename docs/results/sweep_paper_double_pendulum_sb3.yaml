@@ -3,18 +3,20 @@
 # SAC with its defaults (256x256 networks, one environment, one update per
 # step, learning_starts 100), their learning rate and discount, one seed. It
 # shows whether our faster settings (sbx-sac, 64x64, 8 batched environments)
-# change the answer. 300k steps as the table's cells (the authors' config.yml
-# has 100k for the pendulum).
+# change the answer. 100k steps, the authors' budget: their double-pendulum
+# script reads total_timesteps from the one config.yml (100000) that all their
+# tasks share. Our cells' learning curves give their test error at 100k steps
+# too, so the comparison is at equal steps.
 #
-#   suple sweep docs/results/sweep_paper_double_pendulum_sb3.yaml
+#   suple sweep docs/results/sweep_paper_double_pendulum_sb3.yaml --workers 1
 #
-# Not run yet: SB3 with 256x256 on one core runs at roughly 30-60 steps/s
-# here, so about 2-3 CPU-hours per run.
+# SB3 with 256x256 on one core runs at about 36 steps/s here (measured), so
+# about 50 CPU-minutes per run.
 results_dir: docs/results/runs/paper_double_pendulum_sb3
 systems: [double_pendulum]
 rewards: [suple-model, quadratic]
 seeds: [0]
-total_steps: 300000
+total_steps: 100000
 workers: 2
 train:
   profile: paper
