@@ -69,6 +69,10 @@ HERE = Path(__file__).resolve().parent
 REFERENCES = HERE / "zoo_references.json"
 #: Reference runs: time units per orbit for flows, iterations for maps.
 REFERENCE_TIME, REFERENCE_ITERATIONS, REFERENCE_ORBITS = 500.0, 100_000, 16
+# Orbits longer than REFERENCE_TIME where 500 time units hold too few Lyapunov
+# times for a standard error of a few percent: Hindmarsh-Rose (lambda_1 about
+# 0.011, bursts switched by a slow variable of time scale 200) gets 5.5 in 500.
+REFERENCE_TIME_OF = {"hindmarsh_rose": 4000.0}
 ESTIMATORS = ("full", "scalar", "embedded", "nolds")
 
 
@@ -89,7 +93,10 @@ def reference(name: str) -> dict:
     rng = np.random.default_rng(0)
     x0 = orbit[:: orbit.shape[0] // REFERENCE_ORBITS][:REFERENCE_ORBITS]
     x0 = x0 + 1e-6 * rng.standard_normal(x0.shape)  # independent orbits, not shifted copies
-    steps = int(REFERENCE_TIME / s.dt) if s.is_flow else REFERENCE_ITERATIONS
+    if s.is_flow:
+        steps = int(REFERENCE_TIME_OF.get(name, REFERENCE_TIME) / s.dt)
+    else:
+        steps = REFERENCE_ITERATIONS
     transient = int(20.0 / s.dt) if s.is_flow else 100
     res = global_spectrum(s, x0, n_steps=steps, transient=transient, n_checkpoints=4)
     return {
@@ -341,6 +348,12 @@ def main(argv=None) -> int:
         default=None,
         help="recompute the aggregates and zoo.md of DIR/zoo.json without rerunning",
     )
+    p.add_argument(
+        "--merge",
+        action="store_true",
+        help="update OUT/zoo.json (same cells) with this run: its estimators replace "
+        "the stored ones of its systems, new systems are added; then re-aggregate",
+    )
     args = p.parse_args(argv)
     if args.summarize:
         return resummarize(Path(args.summarize))
@@ -382,6 +395,8 @@ def main(argv=None) -> int:
     out = Path(args.out)
     seconds = time.perf_counter() - t_start
     meta = {"argv": sys.argv[1:], "seconds": seconds, "workers": args.workers}
+    if args.merge:
+        meta, rows = merged(out, meta, rows)
     write_results(out, meta, rows, refs)
     print(
         f"wrote {out / 'zoo.json'} and {out / 'zoo.md'} ({seconds:.0f} s, {args.workers} workers)"
@@ -399,6 +414,47 @@ def write_results(out: Path, meta: dict, rows: list[dict], refs: dict) -> None:
         json.dumps({"meta": meta, "rows": rows, **summary}, indent=1) + "\n"
     )
     (out / "zoo.md").write_text(text)
+
+
+def cells_of(rows: list[dict]) -> set[tuple]:
+    """The (rate, N, noise) cells that ``rows`` cover."""
+    return {(r["rate"], r["n"], r["noise"]) for r in rows}
+
+
+def merged(out: Path, meta: dict, rows: list[dict]) -> tuple[dict, list[dict]]:
+    """``out/zoo.json``'s rows updated with ``rows``.
+
+    A new row replaces the estimators it carries in the stored row of the
+    same system and cell and keeps the others (``--no-scalar --skip-nolds``
+    reruns the full-state column alone); a system the stored run lacks is
+    added. The new rows must lie in the stored run's cells, so that every
+    system of a cell is measured the same way; the stored meta keeps its
+    command and records this one under "merged".
+    """
+    data = json.loads((out / "zoo.json").read_text())
+    stored = cells_of(data["rows"])
+    new = cells_of(rows) - stored
+    if new:
+        raise SystemExit(
+            f"bench_zoo: --merge: cells {sorted(new)} are not in {out / 'zoo.json'} "
+            f"(it has {sorted(stored)}); give the same --rates, --lengths and --noise"
+        )
+    index = {(r["name"], r["rate"], r["n"], r["noise"]): r for r in data["rows"]}
+    for row in rows:
+        key = (row["name"], row["rate"], row["n"], row["noise"])
+        old = index.get(key)
+        if old is None:
+            index[key] = row
+            continue
+        for est in ESTIMATORS:
+            if est in row:
+                old[est] = row[est]
+        old.pop("error", None)
+        if "error" in row:
+            old["error"] = row["error"]
+        old["warnings"] = sorted(set(old.get("warnings", [])) | set(row.get("warnings", [])))
+    meta = data["meta"] | {"merged": [*data["meta"].get("merged", []), meta]}
+    return meta, list(index.values())
 
 
 def resummarize(out: Path) -> int:

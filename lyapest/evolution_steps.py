@@ -27,7 +27,7 @@ import numpy as np
 from lyapest.dataset import TrajectoryDataset
 from lyapest.embedding import mean_period
 
-__all__ = ["choose_evolution_steps", "PERIOD_FRACTION"]
+__all__ = ["choose_evolution_steps", "shortest_mean_period", "PERIOD_FRACTION"]
 
 #: The evolution time as a fraction of the recording's mean period.
 PERIOD_FRACTION = 1.0 / 40.0
@@ -63,6 +63,29 @@ def choose_evolution_steps(dataset: TrajectoryDataset, horizon: int | None = Non
     >>> choose_evolution_steps(TrajectoryDataset(x, dt=lorenz.dt))
     2
     """
+    steps = max(1, int(round(PERIOD_FRACTION * shortest_mean_period(dataset))))
+    if horizon is not None:
+        steps = max(d for d in range(1, steps + 1) if horizon % d == 0)
+    return steps
+
+
+def shortest_mean_period(dataset: TrajectoryDataset) -> float:
+    """The shortest mean period of the state coordinates, in samples.
+
+    :func:`lyapest.embedding.mean_period` (the power-weighted mean frequency)
+    of every non-constant state coordinate on the longest episode, periodic
+    coordinates unwrapped first; the fastest coordinate's.
+
+    Parameters
+    ----------
+    dataset : TrajectoryDataset
+
+    Returns
+    -------
+    float
+        Samples (``>= 2``; about 2 for a map, whose iterates decorrelate
+        within a step).
+    """
     if not isinstance(dataset, TrajectoryDataset):
         raise ValueError(f"expected a TrajectoryDataset, got {type(dataset).__name__}")
     longest = max(dataset.episodes(), key=lambda s: s.stop - s.start)
@@ -77,7 +100,4 @@ def choose_evolution_steps(dataset: TrajectoryDataset, horizon: int | None = Non
     periods = [mean_period(col) for col in states.T if np.ptp(col) > 0]
     if not periods:
         raise ValueError("every state coordinate is constant: no mean period")
-    steps = max(1, int(round(PERIOD_FRACTION * min(periods))))
-    if horizon is not None:
-        steps = max(d for d in range(1, steps + 1) if horizon % d == 0)
-    return steps
+    return float(min(periods))

@@ -65,7 +65,11 @@ __all__ = [
 
 RELIABLE, UNRELIABLE, NO_CHAOS = "reliable", "unreliable", "no chaos detected"
 
-#: Largest exponent below this fraction of the largest ``|lambda_i|`` counts as zero.
+#: Largest exponent below this fraction of the largest ``|lambda_i|`` counts as zero;
+#: on a flow, also of the rate one e-fold per mean period gives (``1 / T``),
+#: whichever is smaller. A strongly contracting direction alone would set the
+#: bar above weak chaos: Hindmarsh-Rose's lambda_1 = 0.0102 is 0.12 % of its
+#: -8.49, but 9 % of an e-fold per mean period (T = 8.8).
 ZERO_FRACTION = 0.01
 
 #: Check limits of the full-state global spectrum (SampleLyapunov): a check
@@ -295,6 +299,7 @@ def global_verdict(
     fit,
     states: np.ndarray,
     variants: dict[str, Callable[[], float]] | None = None,
+    rate_scale: float | None = None,
 ) -> Verdict:
     """Verdict of a global spectrum estimated from local maps along recorded data.
 
@@ -313,6 +318,11 @@ def global_verdict(
         Per check name, a function giving ``lambda_1`` of a variant of the
         estimator on the same data (``"neighbours"``, ``"evolution"``); its
         relative change from ``exponents[0]`` is the check's value.
+    rate_scale : float, optional
+        For a flow, one e-fold per mean period (``1 / T``) in the exponents'
+        unit: ``lambda_1`` counts as zero below :data:`ZERO_FRACTION` of the
+        smaller of it and the largest ``|lambda_i|``. Ignored for maps
+        (:func:`looks_like_flow` false), whose iterations are their time unit.
 
     Returns
     -------
@@ -323,6 +333,10 @@ def global_verdict(
     lam1 = exponents[0]
     finite = exponents[np.isfinite(exponents)]
     scale = float(np.max(np.abs(finite))) if finite.size else 0.0
+    flow = looks_like_flow(states)
+    scale_name = "the largest |lambda_i|"
+    if flow and rate_scale is not None and 0 < rate_scale < scale:
+        scale, scale_name = float(rate_scale), "an e-fold per mean period"
     checks = {
         "repeats": repeats,
         "degenerate": float(np.mean(fit.degenerate)),
@@ -347,10 +361,10 @@ def global_verdict(
             checks,
             GLOBAL_LIMITS,
             no_chaos=f"the largest exponent {lam1:.3g} is not positive (below "
-            f"{ZERO_FRACTION:.0%} of the largest |lambda_i|, {scale:.3g})",
+            f"{ZERO_FRACTION:.0%} of {scale_name}, {scale:.3g})",
         )
     checks["halves"] = halves_disagreement(per_block, block_steps)
-    if looks_like_flow(states) and exponents.size > 1:
+    if flow and exponents.size > 1:
         checks["zero_exponent"] = float(np.min(np.abs(finite)) / lam1)
     for name, variant in (variants or {}).items():
         checks[name] = relative_change(lam1, variant())

@@ -32,6 +32,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from lyapest.blend import BlendedMaps
 from lyapest.dataset import TrajectoryDataset
+from lyapest.evolution_steps import shortest_mean_period
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients
 from lyapest.predictor import predictor_spectra
@@ -641,7 +642,16 @@ class SampleLyapunov(BaseEstimator):
                     **fast,
                 ),
             }
-        return global_verdict(exponents, per_block, counts, fit, self._dataset.states, variants)
+        ds = self._dataset
+        try:
+            period = shortest_mean_period(ds) * ds.dt  # time units
+        except ValueError:  # no episode long enough to measure one: the largest |lambda_i| only
+            rate_scale = None
+        else:  # one e-fold per period, in the exponents' unit
+            rate_scale = 1.0 / (period * (np.log(self.base) if self.base else 1.0))
+        return global_verdict(
+            exponents, per_block, counts, fit, ds.states, variants, rate_scale=rate_scale
+        )
 
     def _refit_lambda1(self, **changes) -> float:
         """``lambda_1`` of a copy of this estimator with ``changes``, on the same data."""

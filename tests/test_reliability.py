@@ -13,6 +13,7 @@ from lyapest.reliability import (
     RELIABLE,
     UNRELIABLE,
     exact_repeat_fraction,
+    global_verdict,
     halves_disagreement,
     judge,
     looks_like_flow,
@@ -70,6 +71,26 @@ def test_repeats_flow_and_halves():
     assert not looks_like_flow(henon)
     blocks = np.array([[1.0, -1.0], [1.0, -1.0], [1.2, -1.0], [1.2, -1.0]])
     assert halves_disagreement(blocks, np.ones(4)) == pytest.approx(0.2)
+
+
+def test_on_a_flow_the_zero_bar_is_at_most_a_percent_of_an_e_fold_per_period():
+    """A strongly contracting direction does not lift the "no chaos" bar above weak chaos."""
+    from types import SimpleNamespace
+
+    t = np.arange(4000) * 0.05
+    flow = np.c_[np.cos(t), 0.5 * np.sin(t)]  # consecutive samples close: a flow
+    fit = SimpleNamespace(degenerate=np.zeros(10, bool), relative_residual=np.full(10, 1e-3))
+    blocks, steps = np.array([[0.012, -10.0], [0.012, -10.0]]), np.ones(2)
+    weak = np.array([0.012, -10.0])  # 0.12 % of |lambda_2|, 7.5 % of an e-fold per period 2 pi
+    old = global_verdict(weak, blocks, steps, fit, flow)
+    assert old.status == NO_CHAOS and "largest |lambda_i|" in old.reasons[0]
+    new = global_verdict(weak, blocks, steps, fit, flow, rate_scale=1 / (2 * np.pi))
+    assert new.status != NO_CHAOS, new
+    flat = global_verdict(np.array([1e-4, -10.0]), blocks, steps, fit, flow, rate_scale=0.16)
+    assert flat.status == NO_CHAOS and "e-fold per mean period" in flat.reasons[0]
+    # A map's iterations are its time unit: the rate scale is not used.
+    jumps = np.random.default_rng(0).standard_normal((4000, 2))
+    assert global_verdict(weak, blocks, steps, fit, jumps, rate_scale=0.16).status == NO_CHAOS
 
 
 # -- periodic and fixed-point data say "no chaos detected" ------------------------------

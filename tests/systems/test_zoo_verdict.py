@@ -133,6 +133,25 @@ def test_weak_chaos_is_not_reported_as_no_chaos():
     assert res.exponent > 0 and res.verdict.checks["separation"] > -2.0, res.verdict
 
 
+def test_weak_chaos_behind_strong_contraction_is_not_read_as_no_chaos():
+    """Hindmarsh-Rose (lambda_1 = 0.0102, lambda_3 = -8.49) at N = 2e4, full state.
+
+    "No chaos" used to mean lambda_1 under 1 % of the largest |lambda_i|: here
+    0.085, above the true lambda_1, so even an exact estimate read "no chaos".
+    On a flow the bar is now also at most 1 % of an e-fold per mean period
+    (0.0011). The record holds 18 Lyapunov times; the estimate (0.0043) is
+    not trustworthy, and the verdict says why instead of claiming no chaos.
+    """
+    ds = zoo_series("hindmarsh_rose", n=20_000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = SampleLyapunov(random_state=0).fit(ds).global_spectrum()
+    assert res.exponents[0] > 0
+    assert res.exponents[0] < 0.01 * np.max(np.abs(res.exponents))  # the old rule's "no chaos"
+    assert res.verdict.status == UNRELIABLE, res.verdict
+    assert "twice the neighbours" in str(res.verdict), res.verdict
+
+
 @pytest.mark.parametrize(
     "name, rel_error",
     [

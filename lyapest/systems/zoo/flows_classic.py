@@ -26,6 +26,7 @@ __all__ = [
     "Lorenz84",
     "ShimizuMorioka",
     "MooreSpiegel",
+    "HindmarshRose",
 ]
 
 _XYZ = ("x", "y", "z")
@@ -396,3 +397,65 @@ class MooreSpiegel(FlowSystem):
     def typical_state(self) -> np.ndarray:
         """A point near the attractor."""
         return np.array([0.1, 0.0, 0.0])
+
+
+@dataclass(frozen=True, eq=False)
+class HindmarshRose(FlowSystem):
+    r"""Hindmarsh–Rose neuron in its chaotic bursting regime: weak chaos.
+
+    :math:`\dot x = y - a x^3 + b x^2 - z + I,\ \dot y = c - d x^2 - y,\
+    \dot z = r (s (x - x_R) - z)`.
+
+    The fast pair ``(x, y)`` spikes about every 8 time units; the slow
+    adaptation current ``z`` (time scale ``1/r = 200``) switches bursts on
+    and off. The chaos lives in the slow switching, so ``lambda_1`` (about
+    0.011) is under a tenth of an exponent per mean period of ``x``: the
+    zoo's weakly chaotic flow (``lambda_1 T < 0.1``). The most negative
+    exponent (about -8.5) sets the step.
+    """
+
+    name: ClassVar[str] = "zoo.hindmarsh_rose"
+    state_names: ClassVar[tuple[str, ...]] = _XYZ
+    facts: ClassVar[ZooFacts] = ZooFacts(
+        family="flow",
+        equations="J. L. Hindmarsh and R. M. Rose, Proc. R. Soc. Lond. B 221, 87 (1984)",
+        note="published exponents not confirmed here; the model path gives the reference "
+        "(r = 0.005, I = 3.25: the classical chaotic-bursting parameters)",
+    )
+
+    a: float = 1.0
+    b: float = 3.0
+    c: float = 1.0
+    d: float = 5.0
+    s: float = 4.0
+    x_rest: float = -1.6
+    r: float = 0.005
+    current: float = 3.25
+    dt: float = 0.01
+
+    # The state is ``state`` here: ``s`` is the model's own parameter name.
+    def vector_field(self, state, u):
+        """Right-hand side, shape (batch, 3)."""
+        x, y, z = state.T
+        return field(
+            y - self.a * x**3 + self.b * x**2 - z + self.current,
+            self.c - self.d * x**2 - y,
+            self.r * (self.s * (x - self.x_rest) - z),
+        )
+
+    def jacobian(self, state, u):
+        """``dF/ds``, shape (batch, 3, 3)."""
+        x, y, z = state.T
+        return jacobian_matrix(
+            [
+                [-3 * self.a * x * x + 2 * self.b * x, 1, -1],
+                [-2 * self.d * x, -1, 0],
+                [self.r * self.s, 0, -self.r],
+            ],
+            state.shape[0],
+        )
+
+    @property
+    def typical_state(self) -> np.ndarray:
+        """A point near the attractor (inside a burst)."""
+        return np.array([-1.0, -5.0, 3.0])
