@@ -157,12 +157,14 @@ def _run_cell(task: dict) -> dict:
         if "full" in task["estimators"]:
             t0 = time.perf_counter()
             ds = TrajectoryDataset(x, dt=dt, periods=periods)
-            g = SampleLyapunov(random_state=0).fit(ds).global_spectrum()
+            est = SampleLyapunov(random_state=0, **task.get("full_params", {})).fit(ds)
+            g = est.global_spectrum()
             out["full"] = {
                 "lambda1": float(g.exponents[0]),
                 "ci": [float(g.ci_low[0]), float(g.ci_high[0])],
                 "degenerate_fraction": float(g.degenerate_fraction),
                 "verdict": g.verdict.status,
+                "n_neighbors": int(est.maps_.n_neighbors_),
                 "seconds": time.perf_counter() - t0,
             }
         if "scalar" in task["estimators"]:
@@ -333,6 +335,14 @@ def main(argv=None) -> int:
     p.add_argument("--systems", nargs="+", default=None, help="zoo names (default: all)")
     p.add_argument("--embedded", action="store_true", help="also embedded_spectrum (slow)")
     p.add_argument("--no-scalar", action="store_true")
+    p.add_argument(
+        "--full-params",
+        type=json.loads,
+        default={},
+        metavar="JSON",
+        help="SampleLyapunov parameters of the full-state column (JSON), "
+        'e.g. \'{"n_neighbors": "auto"}\'',
+    )
     p.add_argument("--references", action="store_true", help="recompute the model references")
     p.add_argument(
         "--nolds-python",
@@ -387,6 +397,7 @@ def main(argv=None) -> int:
                             "estimators": estimators,
                             "nolds_python": nolds_python,
                             "nolds_n": args.nolds_n,
+                            "full_params": args.full_params,
                         }
                     )
     # Big cells first, so that the pool does not end waiting on one slow task.

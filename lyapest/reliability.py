@@ -82,7 +82,11 @@ ZERO_FRACTION = 0.01
 #: The halves of N = 2·10^4 differ by up to 44 % on good estimates of slowly
 #: mixing systems (Gingerbreadman), so that limit only catches gross drift.
 GLOBAL_LIMITS = {
-    "neighbours": (0.20, "lambda_1 moves by {value:.0%} with twice the neighbours per fit"),
+    "neighbours": (
+        0.20,
+        "lambda_1 moves by {value:.0%} with twice the neighbours per fit "
+        "(SampleLyapunov(n_neighbors='auto') looks for a count where it settles)",
+    ),
     "evolution": (0.06, "lambda_1 moves by {value:.0%} with maps over twice the steps"),
     "halves": (0.50, "lambda_1 differs by {value:.0%} between the two halves of the data"),
     "zero_exponent": (

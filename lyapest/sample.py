@@ -34,7 +34,7 @@ from lyapest.blend import BlendedMaps
 from lyapest.dataset import TrajectoryDataset
 from lyapest.evolution_steps import shortest_mean_period
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
-from lyapest.local_maps import LocalFit, LocalLinearMaps, n_coefficients
+from lyapest.local_maps import LocalFit, LocalLinearMaps, default_n_neighbors, n_coefficients
 from lyapest.predictor import predictor_spectra
 from lyapest.reliability import Verdict, global_verdict
 from lyapest.spectrum import accumulate_log_stretch, to_rate
@@ -84,6 +84,21 @@ PARAM_CHECKS = {
     "predictor": partial(check_option, options=("local_fit", "blend")),
     "n_blend": partial(check_int, low=1),
 }
+
+
+def _check_n_neighbors(value, name: str):
+    """``n_neighbors``: None, a positive int, or ``"auto"``."""
+    if isinstance(value, str):
+        return check_option(value, name, options=("auto",))
+    return check_int(value, name, low=1, allow_none=True)
+
+
+PARAM_CHECKS["n_neighbors"] = _check_n_neighbors
+
+#: ``n_neighbors="auto"``: the largest count it tries, and the fraction of the
+#: usable transitions it may take.
+AUTO_NEIGHBORS_MAX = 1024
+_AUTO_NEIGHBORS_FRACTION = 0.1
 
 #: ``order=None`` picks the highest order up to 3 with at most this many coefficients.
 _AUTO_ORDER_MAX_COEFFICIENTS = 30
@@ -198,9 +213,21 @@ class SampleLyapunov(BaseEstimator):
 
     Parameters
     ----------
-    n_neighbors : int, optional
+    n_neighbors : int or "auto", optional
         Neighbours per local fit (default from the fit dimension, see
-        :func:`~lyapest.local_maps.default_n_neighbors`).
+        :func:`~lyapest.local_maps.default_n_neighbors`). ``"auto"`` chooses it
+        from the data: the default count, doubled until the global
+        ``lambda_1`` at a count and at twice it agree within the verdict's
+        ``neighbours`` limit (:data:`~lyapest.reliability.GLOBAL_LIMITS`), at
+        most :data:`AUTO_NEIGHBORS_MAX` and a tenth of the transitions;
+        where no count settles, the one ``lambda_1`` moved least from (and the
+        verdict says it did not settle). Noise is what it is for: on a
+        flow with 0.5 % measurement noise the default neighbourhoods are a
+        few noise widths across and their maps stretch the noise (the
+        benchmark zoo's Chen: ``lambda_1`` +909 %), while 160 neighbours give
+        -1 % (``docs/validation.md``, "Measurement noise"). Each count tried
+        costs a fit and a global spectrum; the counts and their ``lambda_1``
+        are in ``n_neighbors_path_``.
     horizon : int, default=20
         Steps ``T`` of the truncated spectra; a multiple of ``evolution_steps``.
     order : {1, 2, 3}, optional
@@ -273,6 +300,9 @@ class SampleLyapunov(BaseEstimator):
     ----------
     order_ : int
         The polynomial order used.
+    n_neighbors_path_ : list of (int, float)
+        ``n_neighbors="auto"`` only: each neighbour count tried and its global
+        ``lambda_1``; the count used is ``maps_.n_neighbors_``.
     maps_ : LocalLinearMaps
         The fitted local maps.
     jacobians_ : ndarray of shape (N, n, n)
@@ -385,6 +415,8 @@ class SampleLyapunov(BaseEstimator):
         self.order_ = auto_order(n_features) if self.order is None else self.order
         map_params = {k: params[k] for k in _MAP_PARAMS}
         map_params["order"] = self.order_
+        if self.n_neighbors == "auto":
+            map_params["n_neighbors"], self.n_neighbors_path_ = self._auto_neighbors(dataset)
         maps = LocalLinearMaps(**map_params).fit(dataset)
         self.maps_ = maps
         self.state_dim_ = dataset.state_dim
@@ -402,6 +434,32 @@ class SampleLyapunov(BaseEstimator):
         if self.on_degenerate != "ignore":
             self._along = self._fits_along()
         return self
+
+    def _auto_neighbors(self, dataset: TrajectoryDataset) -> tuple[int, list[tuple[int, float]]]:
+        """``n_neighbors="auto"``: the first count whose ``lambda_1`` twice the count confirms."""
+        from sklearn.base import clone
+
+        from lyapest.reliability import GLOBAL_LIMITS, relative_change
+
+        limit = GLOBAL_LIMITS["neighbours"][0]
+        k = default_n_neighbors(dataset.state_dim + dataset.action_dim, self.order_)
+        k_max = min(AUTO_NEIGHBORS_MAX, int(_AUTO_NEIGHBORS_FRACTION * dataset.n_transitions))
+
+        def lambda1(count: int) -> float:
+            est = clone(self).set_params(
+                n_neighbors=count, checks="fast", n_bootstrap=1, on_degenerate="ignore"
+            )
+            return float(est.fit(dataset).global_spectrum().exponents[0])
+
+        path = [(k, lambda1(k))]
+        changes = []
+        while 2 * path[-1][0] <= k_max:
+            path.append((2 * path[-1][0], lambda1(2 * path[-1][0])))
+            changes.append(relative_change(path[-2][1], path[-1][1]))
+            if changes[-1] <= limit:
+                return path[-2][0], path
+        # None settles: the count lambda_1 moved least from (the verdict flags it).
+        return (path[int(np.argmin(changes))][0] if changes else k), path
 
     def _fits_along(self) -> LocalFit:
         # With the blend, one pass gives the fits along the data and every polynomial.
@@ -629,11 +687,14 @@ class SampleLyapunov(BaseEstimator):
         if self.checks == "full":
             fast = {"checks": "fast", "n_bootstrap": 1}
             tau = 2 * self.evolution_steps
+            twice = min(2 * self.maps_.n_neighbors_, self._dataset.n_samples - 1)
+            # n_neighbors="auto" measured lambda_1 at twice its count already.
+            known = dict(getattr(self, "n_neighbors_path_", ()))
             variants = {
-                "neighbours": partial(
-                    self._refit_lambda1,
-                    n_neighbors=min(2 * self.maps_.n_neighbors_, self._dataset.n_samples - 1),
-                    **fast,
+                "neighbours": (
+                    partial(known.get, twice)
+                    if twice in known
+                    else partial(self._refit_lambda1, n_neighbors=twice, **fast)
                 ),
                 "evolution": partial(
                     self._refit_lambda1,

@@ -55,6 +55,14 @@ def test_estimate_neighbours_beyond_data_is_an_error(tmp_path, capsys):
     assert "n_neighbors" in capsys.readouterr().err
 
 
+def test_estimate_chooses_the_neighbour_count_with_auto(henon_file, capsys):
+    assert main(["estimate", str(henon_file), "--neighbors", "auto", "--checks", "fast"]) == 0
+    rows = [ln.split() for ln in capsys.readouterr().out.splitlines() if ln.startswith("lambda_")]
+    assert float(rows[0][1]) == pytest.approx(0.41922, rel=0.02)
+    assert main(["estimate", str(henon_file), "--neighbors", "many"]) == 2
+    assert "'many' is neither a whole number nor auto" in capsys.readouterr().err
+
+
 def test_estimate_accepts_a_builtin_dataset_name(capsys):
     # Data near rest repeat themselves: some neighbourhoods are degenerate, and it says so
     # (as one warning line on stderr: the CLI's warning format).

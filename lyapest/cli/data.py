@@ -28,9 +28,15 @@ from lyapest.grid import parse_number
 # -- lyapest estimate -----------------------------------------------------------------
 
 
-def _evolution_steps(text: str) -> int | str:
-    """``--evolution-steps``: a positive whole number, or ``auto``."""
-    return "auto" if text == "auto" else _positive_int(text)
+def _positive_int_or_auto(text: str) -> int | str:
+    """``--evolution-steps``, ``--neighbors``: a positive whole number, or ``auto``."""
+    if text == "auto":
+        return text
+    try:
+        int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is neither a whole number nor auto") from None
+    return _positive_int(text)
 
 
 def _add_estimate(subparsers) -> None:
@@ -55,7 +61,12 @@ def _add_estimate(subparsers) -> None:
         "--horizon", type=_positive_int, default=20, help="steps per truncated spectrum (20)"
     )
     parser.add_argument(
-        "--neighbors", type=_positive_int, default=None, help="neighbours per local fit"
+        "--neighbors",
+        type=_positive_int_or_auto,
+        default=None,
+        metavar="K|auto",
+        help="neighbours per local fit; auto: doubled from the default until lambda_1 "
+        "settles (SampleLyapunov(n_neighbors='auto'), for noisy data)",
     )
     parser.add_argument(
         "--order",
@@ -66,7 +77,7 @@ def _add_estimate(subparsers) -> None:
     )
     parser.add_argument(
         "--evolution-steps",
-        type=_evolution_steps,
+        type=_positive_int_or_auto,
         default=1,
         metavar="N|auto",
         help="samples per local map; auto: about a fortieth of the data's mean period "

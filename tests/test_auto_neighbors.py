@@ -1,0 +1,76 @@
+"""``SampleLyapunov(n_neighbors="auto")``: the neighbour count chosen from the data.
+
+Measurement noise is what it is for. On Lorenz (``dt = 0.01``, N = 10^4) with
+0.5 % noise the default 40 neighbours span a few noise widths and their maps
+stretch the noise (``lambda_1`` 10.3 against 0.906); the count doubled until
+``lambda_1`` at it and at twice it agree within the verdict's neighbours limit
+is 160 (0.697, -23 %; ``docs/validation.md``, "Measurement noise"), which
+the verdict flags for its dependence on the evolution step (24 %).
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from lyapest import SampleLyapunov, TrajectoryDataset, systems
+from lyapest.reliability import GLOBAL_LIMITS, UNRELIABLE, relative_change
+
+LORENZ_LAMBDA1 = 0.9056  # Sprott (2003)
+
+
+@pytest.fixture(scope="module")
+def lorenz():
+    s = systems.get("lorenz")
+    x = s.rollout(s.typical_state, n_steps=12_000)[2000:]
+    return x, s.dt
+
+
+def _fit(x, dt, **params):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        est = SampleLyapunov(random_state=0, **params)
+        est.fit(TrajectoryDataset(x, dt=dt))
+        return est, est.global_spectrum()
+
+
+def test_on_clean_data_auto_keeps_the_default_count_and_its_estimate(lorenz):
+    x, dt = lorenz
+    x = x[:5000]
+    default, g0 = _fit(x, dt, checks="fast")
+    auto, g1 = _fit(x, dt, n_neighbors="auto", checks="fast")
+    assert auto.maps_.n_neighbors_ == default.maps_.n_neighbors_ == 40
+    assert [k for k, _ in auto.n_neighbors_path_] == [40, 80]
+    np.testing.assert_array_equal(g1.exponents, g0.exponents)
+
+
+def test_on_noisy_data_auto_finds_the_count_where_lambda1_settles(lorenz):
+    x, dt = lorenz
+    noisy = x + 0.005 * x.std(0) * np.random.default_rng(0).standard_normal(x.shape)
+    _, g0 = _fit(noisy, dt)
+    assert g0.exponents[0] > 5 * LORENZ_LAMBDA1 and g0.verdict.status == UNRELIABLE
+    auto, g1 = _fit(noisy, dt, n_neighbors="auto")
+    path = auto.n_neighbors_path_
+    counts = [k for k, _ in path]
+    assert counts == [40 * 2**i for i in range(len(counts))]
+    k = auto.maps_.n_neighbors_
+    i = counts.index(k)
+    # The chosen count is the first that twice the count confirms.
+    assert relative_change(path[i][1], path[i + 1][1]) <= GLOBAL_LIMITS["neighbours"][0]
+    assert all(
+        relative_change(a[1], b[1]) > GLOBAL_LIMITS["neighbours"][0]
+        for a, b in zip(path[:i], path[1 : i + 1], strict=True)
+    )
+    assert g1.exponents[0] == pytest.approx(path[i][1])
+    assert abs(g1.exponents[0] / LORENZ_LAMBDA1 - 1) < 0.3, g1.exponents
+    # Settled in the neighbour count; the maps over twice the steps still
+    # move it by 24 % (noise shrinks the fitted maps), which the verdict says.
+    assert g1.verdict.checks["neighbours"] <= GLOBAL_LIMITS["neighbours"][0]
+    assert g1.verdict.status == UNRELIABLE and "twice the steps" in str(g1.verdict)
+
+
+def test_auto_is_the_only_word_n_neighbors_takes():
+    with pytest.raises(ValueError, match="n_neighbors='many' must be one of"):
+        SampleLyapunov(n_neighbors="many").fit(
+            TrajectoryDataset(np.random.default_rng(0).standard_normal((200, 2)), dt=1.0)
+        )
