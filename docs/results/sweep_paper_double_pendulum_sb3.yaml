@@ -15,7 +15,7 @@
 results_dir: docs/results/runs/paper_double_pendulum_sb3
 systems: [double_pendulum]
 rewards: [suple-model, quadratic]
-seeds: [0]
+seeds: [0, 1]   # seed 1: suple-model only (session 10), to check seed 0
 total_steps: 100000
 workers: 2
 train:
