@@ -7,10 +7,10 @@
 #   suple sweep docs/results/sweep_paper_double_pendulum_sb3.yaml   # the authors' SAC settings
 #   suple table docs/results/runs/paper_double_pendulum_random_reset --out docs/results/paper_double_pendulum_random_reset
 #
-# 15 of 18 runs committed (session 9: every cell but suple-online, 1.53
-# training CPU-hours, 5.7-6.2 CPU-minutes per run); suple-online resumes with
-#   suple sweep docs/results/sweep_paper_double_pendulum_random_reset.yaml --rewards suple-online
-# (about 30 CPU-minutes per run).
+# All 18 runs committed: session 9 every cell but suple-online (1.53
+# training CPU-hours, 5.7-6.2 CPU-minutes per run); session 10 suple-online
+#   suple sweep docs/results/sweep_paper_double_pendulum_random_reset.yaml --rewards suple-online --workers 1
+# (13.5-18.8 CPU-minutes per run).
 results_dir: docs/results/runs/paper_double_pendulum_random_reset
 systems: [double_pendulum]
 rewards: [suple-model, suple-dataset, suple-online, maxle-dataset, quadratic, sparse]

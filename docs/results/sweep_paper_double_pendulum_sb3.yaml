@@ -8,10 +8,11 @@
 # tasks share. Our cells' learning curves give their test error at 100k steps
 # too, so the comparison is at equal steps.
 #
-#   suple sweep docs/results/sweep_paper_double_pendulum_sb3.yaml --workers 1
+#   suple sweep docs/results/sweep_paper_double_pendulum_sb3.yaml --seeds 0 --workers 1
+#   suple sweep docs/results/sweep_paper_double_pendulum_sb3.yaml --rewards suple-model --seeds 1 --workers 1
 #
-# SB3 with 256x256 on one core runs at about 36 steps/s here (measured), so
-# about 50 CPU-minutes per run.
+# SB3 with 256x256 on one core ran at 32-38 steps/s here (session 10, two runs
+# side by side): about 32 training CPU-minutes per run.
 results_dir: docs/results/runs/paper_double_pendulum_sb3
 systems: [double_pendulum]
 rewards: [suple-model, quadratic]
