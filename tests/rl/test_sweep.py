@@ -382,7 +382,7 @@ def test_load_results_counts_unfinished_runs_and_refuses_empty_folders(tmp_path)
         ("sweep_paper_pendulum_cartpole.yaml", 2 * 6 * 3, "paper", False),
         ("sweep_paper_double_pendulum.yaml", 6 * 3, "paper", False),
         ("sweep_paper_double_pendulum_random_reset.yaml", 6 * 3, "paper", True),
-        ("sweep_paper_double_pendulum_sb3.yaml", 2, "paper", False),
+        ("sweep_paper_double_pendulum_sb3.yaml", 2 * 2, "paper", False),
         ("sweep_physical_double_pendulum.yaml", 6 * 3, "physical", False),
         ("sweep_physical_double_pendulum_random_reset.yaml", 6 * 3, "physical", True),
     ],
@@ -393,9 +393,10 @@ def test_the_profile_sweep_files_are_valid(name, n_runs, profile, random_reset):
     assert len(runs) == n_runs
     assert {(r.profile, r.random_reset) for r in runs} == {(profile, random_reset)}
     if name.endswith("_sb3.yaml"):  # the authors' SAC settings
-        assert {(r.algorithm, r.net_arch, r.n_envs, r.seed) for r in runs} == {
-            ("sac", (256, 256), 1, 0)
+        assert {(r.algorithm, r.net_arch, r.n_envs, r.total_steps) for r in runs} == {
+            ("sac", (256, 256), 1, 100_000)
         }
+        assert {r.seed for r in runs} == {0, 1}
         assert {r.label for r in runs} == {"suple-model", "quadratic"}
 
 
