@@ -36,7 +36,7 @@ from lyapest.evolution_steps import shortest_mean_period
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, default_n_neighbors, n_coefficients
 from lyapest.predictor import predictor_spectra
-from lyapest.reliability import Verdict, global_verdict
+from lyapest.reliability import GLOBAL_LIMITS, Verdict, global_verdict, relative_change
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import (
     check_int,
@@ -300,9 +300,9 @@ class SampleLyapunov(BaseEstimator):
     ----------
     order_ : int
         The polynomial order used.
-    n_neighbors_path_ : list of (int, float)
-        ``n_neighbors="auto"`` only: each neighbour count tried and its global
-        ``lambda_1``; the count used is ``maps_.n_neighbors_``.
+    n_neighbors_path_ : list of (int, float) or None
+        ``n_neighbors="auto"``: each neighbour count tried and its global
+        ``lambda_1``; the count used is ``maps_.n_neighbors_``. None otherwise.
     maps_ : LocalLinearMaps
         The fitted local maps.
     jacobians_ : ndarray of shape (N, n, n)
@@ -415,6 +415,8 @@ class SampleLyapunov(BaseEstimator):
         self.order_ = auto_order(n_features) if self.order is None else self.order
         map_params = {k: params[k] for k in _MAP_PARAMS}
         map_params["order"] = self.order_
+        # Reset on every fit: the verdict reuses the path's lambda_1 at twice the count.
+        self.n_neighbors_path_ = None
         if self.n_neighbors == "auto":
             map_params["n_neighbors"], self.n_neighbors_path_ = self._auto_neighbors(dataset)
         maps = LocalLinearMaps(**map_params).fit(dataset)
@@ -437,19 +439,12 @@ class SampleLyapunov(BaseEstimator):
 
     def _auto_neighbors(self, dataset: TrajectoryDataset) -> tuple[int, list[tuple[int, float]]]:
         """``n_neighbors="auto"``: the first count whose ``lambda_1`` twice the count confirms."""
-        from sklearn.base import clone
-
-        from lyapest.reliability import GLOBAL_LIMITS, relative_change
-
         limit = GLOBAL_LIMITS["neighbours"][0]
         k = default_n_neighbors(dataset.state_dim + dataset.action_dim, self.order_)
         k_max = min(AUTO_NEIGHBORS_MAX, int(_AUTO_NEIGHBORS_FRACTION * dataset.n_transitions))
 
         def lambda1(count: int) -> float:
-            est = clone(self).set_params(
-                n_neighbors=count, checks="fast", n_bootstrap=1, on_degenerate="ignore"
-            )
-            return float(est.fit(dataset).global_spectrum().exponents[0])
+            return self._refit_lambda1(dataset, n_neighbors=count, checks="fast", n_bootstrap=1)
 
         path = [(k, lambda1(k))]
         changes = []
@@ -689,15 +684,16 @@ class SampleLyapunov(BaseEstimator):
             tau = 2 * self.evolution_steps
             twice = min(2 * self.maps_.n_neighbors_, self._dataset.n_samples - 1)
             # n_neighbors="auto" measured lambda_1 at twice its count already.
-            known = dict(getattr(self, "n_neighbors_path_", ()))
+            known = dict(self.n_neighbors_path_ or ())
             variants = {
                 "neighbours": (
                     partial(known.get, twice)
                     if twice in known
-                    else partial(self._refit_lambda1, n_neighbors=twice, **fast)
+                    else partial(self._refit_lambda1, self._dataset, n_neighbors=twice, **fast)
                 ),
                 "evolution": partial(
                     self._refit_lambda1,
+                    self._dataset,
                     evolution_steps=tau,
                     horizon=tau * -(-self.horizon // tau),
                     **fast,
@@ -714,13 +710,13 @@ class SampleLyapunov(BaseEstimator):
             exponents, per_block, counts, fit, ds.states, variants, rate_scale=rate_scale
         )
 
-    def _refit_lambda1(self, **changes) -> float:
-        """``lambda_1`` of a copy of this estimator with ``changes``, on the same data."""
+    def _refit_lambda1(self, dataset: TrajectoryDataset, **changes) -> float:
+        """``lambda_1`` of a copy of this estimator with ``changes``, fitted to ``dataset``."""
         from sklearn.base import clone
 
         est = clone(self).set_params(on_degenerate="ignore", **changes)
         try:
-            return float(est.fit(self._dataset).global_spectrum().exponents[0])
+            return float(est.fit(dataset).global_spectrum().exponents[0])
         except ValueError:  # the variant does not fit these data (too few samples)
             return np.nan
 

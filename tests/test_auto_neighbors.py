@@ -74,3 +74,19 @@ def test_auto_is_the_only_word_n_neighbors_takes():
         SampleLyapunov(n_neighbors="many").fit(
             TrajectoryDataset(np.random.default_rng(0).standard_normal((200, 2)), dt=1.0)
         )
+
+
+def test_a_refit_without_auto_forgets_the_path(lorenz):
+    """The verdict reuses the path's lambda_1 at twice the count: never one of an older fit."""
+    x, dt = lorenz
+    est, _ = _fit(x[:3000], dt, n_neighbors="auto", checks="fast")
+    assert est.n_neighbors_path_
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        est.set_params(n_neighbors=40, checks="full").fit(TrajectoryDataset(x[3000:6000], dt=dt))
+        g = est.global_spectrum()
+    assert est.n_neighbors_path_ is None
+    fresh = SampleLyapunov(random_state=0, n_neighbors=40).fit(
+        TrajectoryDataset(x[3000:6000], dt=dt)
+    )
+    assert g.verdict.checks["neighbours"] == fresh.global_spectrum().verdict.checks["neighbours"]
