@@ -165,6 +165,7 @@ def _run_cell(task: dict) -> dict:
                 "degenerate_fraction": float(g.degenerate_fraction),
                 "verdict": g.verdict.status,
                 "n_neighbors": int(est.maps_.n_neighbors_),
+                "order": int(est.order_),
                 "seconds": time.perf_counter() - t0,
             }
         if "scalar" in task["estimators"]:

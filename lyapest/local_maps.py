@@ -739,6 +739,53 @@ class LocalLinearMaps(BaseEstimator):
         check_is_fitted(self, "tree_")
         return np.flatnonzero(self._row_of_sample >= 0), self._z, self._search
 
+    def holdout_errors(self, fit: LocalFit) -> np.ndarray:
+        """Errors of the fits along the data in predicting each sample's own successor.
+
+        A fit at a recorded sample excludes the sample's own transition (and
+        its Theiler window) from its neighbours, so its prediction of that
+        successor is out of sample: a leave-one-out error of the local map.
+
+        Parameters
+        ----------
+        fit : LocalFit
+            :meth:`along` on the fitted dataset (one row per sample).
+
+        Returns
+        -------
+        ndarray of shape (n_samples_fit_,)
+            Per sample with a successor, the distance between the predicted and
+            the recorded successor over the RMS distance a sample moves in
+            ``evolution_steps`` (state coordinates divided by ``scale_``):
+            0 for an exact map, about 1 for a prediction no better than
+            "the successor is the sample". NaN where the fit is not finite.
+
+        Raises
+        ------
+        ValueError
+            With ``theiler_window=None`` (each sample is then its own nearest
+            neighbour, and the error is in sample), or for a ``fit`` of
+            another size.
+        """
+        check_is_fitted(self, "tree_")
+        if self.theiler_window is None:
+            raise ValueError(
+                "holdout_errors needs theiler_window >= 0: with None each sample is its own "
+                "neighbour and predicts its successor in sample"
+            )
+        rows = np.flatnonzero(self._row_of_sample >= 0)
+        if fit.prediction.shape[0] != self._row_of_sample.size:
+            raise ValueError(
+                f"fit has {fit.prediction.shape[0]} rows; holdout_errors needs the fits "
+                f"along the fitted dataset ({self._row_of_sample.size} samples)"
+            )
+        scale = self.scale_[: self.state_dim_]
+        successor = self._states + self._displacement
+        miss = self._wrap_diff(fit.prediction[rows] - successor[self._row_of_sample[rows]])
+        step = np.sqrt(np.mean(np.sum((self._displacement / scale) ** 2, axis=1)))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.linalg.norm(miss / scale, axis=1) / step
+
     def is_fit_dataset(self, ds: TrajectoryDataset) -> bool:
         """Whether ``ds`` holds the same samples as the fitted dataset.
 

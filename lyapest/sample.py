@@ -51,6 +51,7 @@ __all__ = [
     "AlongSpectra",
     "SampleGlobalSpectrum",
     "auto_order",
+    "choose_order",
     "predictor_spectra",
 ]
 
@@ -79,7 +80,7 @@ PARAM_CHECKS = {
     "block_length": partial(check_int, low=1, allow_none=True),
     "transient": partial(check_int, low=0),
     "base": partial(check_real, low=1.0, low_inclusive=False, allow_none=True),
-    "order": partial(check_option, options=(None, 1, 2, 3)),
+    "order": partial(check_option, options=(None, "auto", 1, 2, 3)),
     "checks": partial(check_option, options=("full", "fast")),
     "predictor": partial(check_option, options=("local_fit", "blend")),
     "n_blend": partial(check_int, low=1),
@@ -102,6 +103,12 @@ _AUTO_NEIGHBORS_FRACTION = 0.1
 
 #: ``order=None`` picks the highest order up to 3 with at most this many coefficients.
 _AUTO_ORDER_MAX_COEFFICIENTS = 30
+
+#: ``order="auto"``: a lower order replaces a higher one only where its median
+#: held-out error is below the higher's by more than this fraction, and errors
+#: below the floor (clean data fitted to rounding) count as equal.
+ORDER_MARGIN = 0.1
+ORDER_ERROR_FLOOR = 1e-6
 
 
 def auto_order(n_features: int) -> int:
@@ -126,6 +133,33 @@ def auto_order(n_features: int) -> int:
         if n_coefficients(n_features, order) <= _AUTO_ORDER_MAX_COEFFICIENTS:
             return order
     return 1
+
+
+def choose_order(path) -> int:
+    """The local-map order ``order="auto"`` takes from held-out prediction errors.
+
+    The highest order whose median held-out error (:meth:`LocalLinearMaps.
+    holdout_errors`) is within :data:`ORDER_MARGIN` of the smallest; errors
+    below :data:`ORDER_ERROR_FLOOR` count as the floor. On clean data every
+    order fits to rounding or the highest fits best, and the highest is kept
+    (its Jacobian is the derivative at the sample, not a secant); with
+    measurement noise the extra coefficients of a higher order fit the noise,
+    its held-out error rises above the linear fit's, and a lower order wins.
+
+    Parameters
+    ----------
+    path : sequence of (int, float)
+        ``(order, median held-out error)``, in increasing order.
+
+    Returns
+    -------
+    int
+    """
+    errors = np.array([max(err, ORDER_ERROR_FLOOR) for _, err in path])
+    if not np.isfinite(errors).any():
+        return path[-1][0]
+    within = errors <= (1.0 + ORDER_MARGIN) * np.nanmin(errors)
+    return path[int(np.flatnonzero(within)[-1])][0]
 
 
 @dataclass(frozen=True)
@@ -230,13 +264,21 @@ class SampleLyapunov(BaseEstimator):
         are in ``n_neighbors_path_``.
     horizon : int, default=20
         Steps ``T`` of the truncated spectra; a multiple of ``evolution_steps``.
-    order : {1, 2, 3}, optional
+    order : {1, 2, 3, "auto"}, optional
         Polynomial order of the local maps; default :func:`auto_order` of the
         number of state and action coordinates (cubic up to 3). Higher orders
         make the linear part the Jacobian at the sample instead of a secant
         over the neighbourhood. On Lorenz (``dt = 0.01``, ``N = 20000``) the
         linear, quadratic and cubic fits give ``lambda_1`` within 8%, 0.3%,
-        0.3% and ``lambda_3`` within 37%, 1.7%, 0.15%.
+        0.3% and ``lambda_3`` within 37%, 1.7%, 0.15%. ``"auto"`` fits every
+        order up to that default and keeps the one whose maps best predict
+        each sample's successor with the sample left out
+        (:func:`choose_order`; the errors are in ``order_path_``): the default
+        on clean data, a lower order where measurement noise makes the extra
+        coefficients fit the noise. Every order fits the neighbourhoods of
+        the default order's count (with ``n_neighbors="auto"``, the count
+        the ladder chose for the default order), so the orders differ only
+        in the polynomial. It costs one fit per order.
     evolution_steps : int, default=1
         Steps per local map (Sano–Sawada evolution time); the spectra use
         products of ``evolution_steps``-step Jacobians. For a finely sampled
@@ -300,6 +342,10 @@ class SampleLyapunov(BaseEstimator):
     ----------
     order_ : int
         The polynomial order used.
+    order_path_ : list of (int, float) or None
+        ``order="auto"``: each order tried and the median of its held-out
+        one-step errors (:meth:`LocalLinearMaps.holdout_errors`). None
+        otherwise.
     n_neighbors_path_ : list of (int, float) or None
         ``n_neighbors="auto"``: each neighbour count tried and its global
         ``lambda_1``; the count used is ``maps_.n_neighbors_``. None otherwise.
@@ -412,14 +458,23 @@ class SampleLyapunov(BaseEstimator):
                 "with TrajectoryDataset.from_arrays(states, actions, dt=...)"
             )
         n_features = dataset.state_dim + dataset.action_dim
-        self.order_ = auto_order(n_features) if self.order is None else self.order
         map_params = {k: params[k] for k in _MAP_PARAMS}
-        map_params["order"] = self.order_
-        # Reset on every fit: the verdict reuses the path's lambda_1 at twice the count.
-        self.n_neighbors_path_ = None
+        # Reset on every fit: the verdict reuses the neighbours path's lambda_1.
+        self.order_path_ = self.n_neighbors_path_ = None
+        # order="auto" starts from the default order (and its neighbour count).
+        self.order_ = auto_order(n_features) if self.order in (None, "auto") else self.order
         if self.n_neighbors == "auto":
             map_params["n_neighbors"], self.n_neighbors_path_ = self._auto_neighbors(dataset)
-        maps = LocalLinearMaps(**map_params).fit(dataset)
+        chosen = None  # order="auto": the chosen order's maps and fits along the data
+        if self.order == "auto":
+            k = map_params["n_neighbors"]
+            k = default_n_neighbors(n_features, self.order_) if k is None else k
+            self.order_, self.order_path_, chosen = self._auto_order(dataset, map_params, k)
+        map_params["order"] = self.order_
+        if chosen is None:
+            maps = LocalLinearMaps(**map_params).fit(dataset)
+        else:
+            maps = chosen[0].set_params(on_degenerate=self.on_degenerate)
         self.maps_ = maps
         self.state_dim_ = dataset.state_dim
         self.action_dim_ = dataset.action_dim
@@ -433,9 +488,42 @@ class SampleLyapunov(BaseEstimator):
         # along-data products read them: with nothing to report (on_degenerate="ignore")
         # they wait for their first use; otherwise the fit reports degenerate data now.
         self._along = None
-        if self.on_degenerate != "ignore":
+        if chosen is not None and self.blend_ is None:
+            self._along = chosen[1]
+            maps.report_degenerate(self._along.degenerate)
+        elif self.on_degenerate != "ignore":
             self._along = self._fits_along()
         return self
+
+    def _auto_order(self, dataset: TrajectoryDataset, map_params: dict, n_neighbors: int):
+        """``order="auto"``: the order whose local maps best predict held-out successors.
+
+        Every order fits the same ``n_neighbors`` neighbourhoods (the default
+        order's count), so the orders differ only in the polynomial. Returns
+        the order, the path ``[(order, median held-out error), ...]`` and the
+        chosen order's ``(maps, fits along the data)``.
+        """
+        if self.theiler_window is None:
+            raise ValueError(
+                "order='auto' compares orders by how well each sample's successor is "
+                "predicted without it, which needs theiler_window >= 0 (got None)"
+            )
+        n_features = dataset.state_dim + dataset.action_dim
+        path, fitted = [], {}
+        for order in range(1, auto_order(n_features) + 1):
+            params = {**map_params, "order": order, "n_neighbors": n_neighbors}
+            params["on_degenerate"] = "ignore"  # reported once, for the chosen order
+            try:
+                maps = LocalLinearMaps(**params).fit(dataset)
+            except ValueError:  # e.g. n_neighbors too few for this order's coefficients
+                continue
+            along = maps.along(dataset)
+            path.append((order, float(np.nanmedian(maps.holdout_errors(along)))))
+            fitted[order] = (maps, along)
+        if not path:  # no order fits: let the default order's fit raise its own error
+            return auto_order(n_features), None, None
+        order = choose_order(path)
+        return order, path, fitted[order]
 
     def _auto_neighbors(self, dataset: TrajectoryDataset) -> tuple[int, list[tuple[int, float]]]:
         """``n_neighbors="auto"``: the first count whose ``lambda_1`` twice the count confirms."""
@@ -714,7 +802,12 @@ class SampleLyapunov(BaseEstimator):
         """``lambda_1`` of a copy of this estimator with ``changes``, fitted to ``dataset``."""
         from sklearn.base import clone
 
-        est = clone(self).set_params(on_degenerate="ignore", **changes)
+        # The refits keep this fit's order (and with order="auto" its neighbour
+        # count, the default order's): the checks vary one choice at a time.
+        fixed = {"order": self.order_}
+        if self.order == "auto" and "n_neighbors" not in changes:
+            fixed["n_neighbors"] = self.maps_.n_neighbors_
+        est = clone(self).set_params(on_degenerate="ignore", **{**fixed, **changes})
         try:
             return float(est.fit(dataset).global_spectrum().exponents[0])
         except ValueError:  # the variant does not fit these data (too few samples)

@@ -63,6 +63,18 @@ def test_estimate_chooses_the_neighbour_count_with_auto(henon_file, capsys):
     assert "'many' is neither a whole number nor auto" in capsys.readouterr().err
 
 
+def test_estimate_chooses_the_order_with_auto(henon_file, capsys):
+    assert main(["estimate", str(henon_file), "--order", "auto", "--checks", "fast"]) == 0
+    out = capsys.readouterr().out
+    # Clean Henon data: the cubic default fits to rounding and is kept.
+    assert "order-3 local maps" in out
+    assert "order chosen from held-out one-step errors (order 1: " in out
+    rows = [ln.split() for ln in out.splitlines() if ln.startswith("lambda_")]
+    assert float(rows[0][1]) == pytest.approx(0.41922, rel=0.02)
+    assert main(["estimate", str(henon_file), "--order", "4"]) == 2
+    assert "'4' is not an order: give 1, 2, 3 or auto" in capsys.readouterr().err
+
+
 def test_estimate_accepts_a_builtin_dataset_name(capsys):
     # Data near rest repeat themselves: some neighbourhoods are degenerate, and it says so
     # (as one warning line on stderr: the CLI's warning format).

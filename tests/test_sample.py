@@ -205,7 +205,7 @@ def test_auto_order():
         ({"block_length": 0}, "block_length=0 must be a whole number >= 1 or None"),
         ({"transient": -2}, "transient=-2 must be a whole number >= 0"),
         ({"base": 1.0}, "base=1.0 must be > 1.0"),
-        ({"order": 5}, r"order=5 must be one of \[None, 1, 2, 3\]"),
+        ({"order": 5}, r"order=5 must be one of \[None, 'auto', 1, 2, 3\]"),
         ({"n_neighbors": 4}, "n_neighbors=4 must exceed the fit dimension 20"),
         ({"kernel": "flat"}, "kernel='flat' must be one of"),
     ],

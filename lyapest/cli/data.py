@@ -39,6 +39,13 @@ def _positive_int_or_auto(text: str) -> int | str:
     return _positive_int(text)
 
 
+def _order(text: str) -> int | str:
+    """``--order``: 1, 2, 3 or ``auto``."""
+    if text not in ("1", "2", "3", "auto"):
+        raise argparse.ArgumentTypeError(f"{text!r} is not an order: give 1, 2, 3 or auto")
+    return text if text == "auto" else int(text)
+
+
 def _add_estimate(subparsers) -> None:
     parser = subparsers.add_parser(
         "estimate",
@@ -70,10 +77,12 @@ def _add_estimate(subparsers) -> None:
     )
     parser.add_argument(
         "--order",
-        type=int,
-        choices=(1, 2, 3),
+        type=_order,
         default=None,
-        help="polynomial order of the local maps (default: from the dimension)",
+        metavar="1|2|3|auto",
+        help="polynomial order of the local maps (default: from the dimension); auto: "
+        "the order whose maps best predict held-out successors (SampleLyapunov("
+        "order='auto'), for noisy data)",
     )
     parser.add_argument(
         "--evolution-steps",
@@ -158,6 +167,9 @@ def _run_estimate(args: argparse.Namespace) -> int:
         f"{args.data}: {dataset.n_samples} samples in {dataset.n_episodes} episodes, "
         f"dt={dataset.dt:g}; order-{estimator.order_} local maps ({elapsed:.1f} s)"
     )
+    if estimator.order_path_ is not None:
+        errors = ", ".join(f"order {o}: {err:.3g}" for o, err in estimator.order_path_)
+        print(f"order chosen from held-out one-step errors ({errors})")
     print(f"global spectrum ({unit} per unit time), {result.confidence:.0%} bootstrap interval:")
     for k, (value, lo, hi) in enumerate(
         zip(result.exponents, result.ci_low, result.ci_high, strict=True)
