@@ -336,6 +336,7 @@ def main(argv=None) -> int:
     p.add_argument("--systems", nargs="+", default=None, help="zoo names (default: all)")
     p.add_argument("--embedded", action="store_true", help="also embedded_spectrum (slow)")
     p.add_argument("--no-scalar", action="store_true")
+    p.add_argument("--no-full", action="store_true", help="skip the full-state estimator")
     p.add_argument(
         "--full-params",
         type=json.loads,
@@ -380,7 +381,7 @@ def main(argv=None) -> int:
         else:
             nolds_python = args.nolds_python
             print(f"nolds {version.split()[0]} on Python {version.split()[1]}")
-    estimators = ["full"] + ([] if args.no_scalar else ["scalar"])
+    estimators = ([] if args.no_full else ["full"]) + ([] if args.no_scalar else ["scalar"])
     estimators += ["embedded"] if args.embedded else []
     tasks = []
     for name in names:
