@@ -71,6 +71,24 @@ def test_the_verdict_refits_keep_the_chosen_order(lorenz):
     np.testing.assert_array_equal(g_auto.exponents, g_fixed.exponents)
 
 
+def test_with_auto_neighbours_the_orders_share_the_ladders_count(lorenz):
+    x, dt = lorenz
+    noisy = x[:5000] + 0.005 * x.std(0) * np.random.default_rng(0).standard_normal((5000, 3))
+    est, _ = _fit(noisy, dt, order="auto", n_neighbors="auto", checks="fast")
+    counts = [k for k, _ in est.n_neighbors_path_]
+    # The ladder ran at the default (cubic) order: it starts from the cubic's 40.
+    assert counts[0] == 40 and est.maps_.n_neighbors_ in counts[1:]
+    assert [order for order, _ in est.order_path_] == [1, 2, 3]
+    assert est.order_ == choose_order(est.order_path_)
+    # Every order was compared at the ladder's count, the one the maps use.
+    k = est.maps_.n_neighbors_
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = TrajectoryDataset(noisy, dt=dt)
+        linear = LocalLinearMaps(n_neighbors=k, order=1).fit(ds)
+    assert est.order_path_[0][1] == np.nanmedian(linear.holdout_errors(linear.along(ds)))
+
+
 def test_choose_order_keeps_the_highest_order_within_the_margin():
     assert choose_order([(1, 0.10), (2, 0.12), (3, 0.13)]) == 1
     assert choose_order([(1, 0.10), (2, 0.105), (3, 0.13)]) == 2
