@@ -2,6 +2,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import warnings
 
 import numpy as np
 import pytest
@@ -31,6 +32,28 @@ def random_states(system, rng, batch=16):
 
 def random_actions(system, rng, batch=16):
     return rng.uniform(-2.0, 2.0, size=(batch, system.action_dim))
+
+
+#: Lorenz's lambda_1 (Sprott 2003), for the tests of choices made from the data.
+LORENZ_LAMBDA1 = 0.9056
+
+
+@pytest.fixture(scope="session")
+def lorenz():
+    """10^4 states of the Lorenz flow after a transient, and its time step (0.01)."""
+    s = systems.get("lorenz")
+    x = s.rollout(s.typical_state, n_steps=12_000)[2000:]
+    return x, s.dt
+
+
+def fit_global(x, dt, **params):
+    """``SampleLyapunov(random_state=0, **params)`` fitted to ``x`` and its global spectrum."""
+    from lyapest import SampleLyapunov, TrajectoryDataset
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        est = SampleLyapunov(random_state=0, **params).fit(TrajectoryDataset(x, dt=dt))
+        return est, est.global_spectrum()
 
 
 @pytest.fixture(params=[n for n in systems.available() if not n.startswith("linear")])

@@ -13,32 +13,16 @@ import warnings
 import numpy as np
 import pytest
 
-from lyapest import SampleLyapunov, TrajectoryDataset, systems
+from lyapest import SampleLyapunov, TrajectoryDataset
 from lyapest.reliability import GLOBAL_LIMITS, UNRELIABLE, relative_change
-
-LORENZ_LAMBDA1 = 0.9056  # Sprott (2003)
-
-
-@pytest.fixture(scope="module")
-def lorenz():
-    s = systems.get("lorenz")
-    x = s.rollout(s.typical_state, n_steps=12_000)[2000:]
-    return x, s.dt
-
-
-def _fit(x, dt, **params):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        est = SampleLyapunov(random_state=0, **params)
-        est.fit(TrajectoryDataset(x, dt=dt))
-        return est, est.global_spectrum()
+from tests.conftest import LORENZ_LAMBDA1, fit_global
 
 
 def test_on_clean_data_auto_keeps_the_default_count_and_its_estimate(lorenz):
     x, dt = lorenz
     x = x[:5000]
-    default, g0 = _fit(x, dt, checks="fast")
-    auto, g1 = _fit(x, dt, n_neighbors="auto", checks="fast")
+    default, g0 = fit_global(x, dt, checks="fast")
+    auto, g1 = fit_global(x, dt, n_neighbors="auto", checks="fast")
     assert auto.maps_.n_neighbors_ == default.maps_.n_neighbors_ == 40
     assert [k for k, _ in auto.n_neighbors_path_] == [40, 80]
     np.testing.assert_array_equal(g1.exponents, g0.exponents)
@@ -47,9 +31,9 @@ def test_on_clean_data_auto_keeps_the_default_count_and_its_estimate(lorenz):
 def test_on_noisy_data_auto_finds_the_count_where_lambda1_settles(lorenz):
     x, dt = lorenz
     noisy = x + 0.005 * x.std(0) * np.random.default_rng(0).standard_normal(x.shape)
-    _, g0 = _fit(noisy, dt)
+    _, g0 = fit_global(noisy, dt)
     assert g0.exponents[0] > 5 * LORENZ_LAMBDA1 and g0.verdict.status == UNRELIABLE
-    auto, g1 = _fit(noisy, dt, n_neighbors="auto")
+    auto, g1 = fit_global(noisy, dt, n_neighbors="auto")
     path = auto.n_neighbors_path_
     counts = [k for k, _ in path]
     assert counts == [40 * 2**i for i in range(len(counts))]
@@ -79,7 +63,7 @@ def test_auto_is_the_only_word_n_neighbors_takes():
 def test_a_refit_without_auto_forgets_the_path(lorenz):
     """The verdict reuses the path's lambda_1 at twice the count: never one of an older fit."""
     x, dt = lorenz
-    est, _ = _fit(x[:3000], dt, n_neighbors="auto", checks="fast")
+    est, _ = fit_global(x[:3000], dt, n_neighbors="auto", checks="fast")
     assert est.n_neighbors_path_
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

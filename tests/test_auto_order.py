@@ -16,29 +16,14 @@ import pytest
 
 from lyapest import LocalLinearMaps, SampleLyapunov, TrajectoryDataset, record, systems
 from lyapest.sample import ORDER_ERROR_FLOOR, ORDER_MARGIN, choose_order
-
-LORENZ_LAMBDA1 = 0.9056  # Sprott (2003)
-
-
-@pytest.fixture(scope="module")
-def lorenz():
-    s = systems.get("lorenz")
-    x = s.rollout(s.typical_state, n_steps=12_000)[2000:]
-    return x, s.dt
-
-
-def _fit(x, dt, **params):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        est = SampleLyapunov(random_state=0, **params).fit(TrajectoryDataset(x, dt=dt))
-        return est, est.global_spectrum()
+from tests.conftest import LORENZ_LAMBDA1, fit_global
 
 
 def test_on_clean_data_auto_keeps_the_default_order_and_its_estimate(lorenz):
     x, dt = lorenz
     x = x[:5000]
-    default, g0 = _fit(x, dt, checks="fast")
-    auto, g1 = _fit(x, dt, order="auto", checks="fast")
+    default, g0 = fit_global(x, dt, checks="fast")
+    auto, g1 = fit_global(x, dt, order="auto", checks="fast")
     assert auto.order_ == default.order_ == 3
     assert [order for order, _ in auto.order_path_] == [1, 2, 3]
     errors = [err for _, err in auto.order_path_]
@@ -50,8 +35,8 @@ def test_on_clean_data_auto_keeps_the_default_order_and_its_estimate(lorenz):
 def test_on_noisy_data_auto_takes_the_order_that_predicts_best(lorenz):
     x, dt = lorenz
     noisy = x + 0.005 * x.std(0) * np.random.default_rng(0).standard_normal(x.shape)
-    _, g0 = _fit(noisy, dt, checks="fast")
-    auto, g1 = _fit(noisy, dt, order="auto", checks="fast")
+    _, g0 = fit_global(noisy, dt, checks="fast")
+    auto, g1 = fit_global(noisy, dt, order="auto", checks="fast")
     errors = dict(auto.order_path_)
     assert auto.order_ == 1
     assert errors[1] * (1 + ORDER_MARGIN) < min(errors[2], errors[3])
@@ -64,9 +49,9 @@ def test_on_noisy_data_auto_takes_the_order_that_predicts_best(lorenz):
 def test_the_verdict_refits_keep_the_chosen_order(lorenz):
     x, dt = lorenz
     noisy = x[:5000] + 0.005 * x.std(0) * np.random.default_rng(1).standard_normal((5000, 3))
-    auto, g_auto = _fit(noisy, dt, order="auto")
+    auto, g_auto = fit_global(noisy, dt, order="auto")
     assert auto.order_ < 3  # not the default: a refit with order=None would differ
-    fixed, g_fixed = _fit(noisy, dt, order=auto.order_, n_neighbors=auto.maps_.n_neighbors_)
+    fixed, g_fixed = fit_global(noisy, dt, order=auto.order_, n_neighbors=auto.maps_.n_neighbors_)
     assert g_auto.verdict.checks == g_fixed.verdict.checks
     np.testing.assert_array_equal(g_auto.exponents, g_fixed.exponents)
 
@@ -74,7 +59,7 @@ def test_the_verdict_refits_keep_the_chosen_order(lorenz):
 def test_with_auto_neighbours_the_orders_share_the_ladders_count(lorenz):
     x, dt = lorenz
     noisy = x[:5000] + 0.005 * x.std(0) * np.random.default_rng(0).standard_normal((5000, 3))
-    est, _ = _fit(noisy, dt, order="auto", n_neighbors="auto", checks="fast")
+    est, _ = fit_global(noisy, dt, order="auto", n_neighbors="auto", checks="fast")
     counts = [k for k, _ in est.n_neighbors_path_]
     # The ladder ran at the default (cubic) order: it starts from the cubic's 40.
     assert counts[0] == 40 and est.maps_.n_neighbors_ in counts[1:]
