@@ -46,7 +46,7 @@ from lyapest.discrete_actions import (
     match_actions,
     query_actions,
 )
-from lyapest.lstsq import KERNELS, centred_lstsq, polynomial_features
+from lyapest.lstsq import KERNELS, centred_lstsq, polynomial_features, svd_lstsq
 from lyapest.neighbours import GroupedSearch, to_box
 from lyapest.validation import (
     as_states,
@@ -79,6 +79,7 @@ PARAM_CHECKS = {
     "ridge": partial(check_real, low=0.0),
     "scale": _check_scale,
     "max_condition": partial(check_real, low=1.0, low_inclusive=False),
+    "thin_condition": partial(check_real, low=1.0, low_inclusive=False, allow_none=True),
     "on_degenerate": partial(check_option, options=("warn", "raise", "ignore")),
     "chunk_size": partial(check_int, low=1),
     "check_coordinates": partial(check_option, options=CHECK_MODES),
@@ -205,6 +206,17 @@ class LocalLinearMaps(BaseEstimator):
         entries are unused with discrete actions).
     max_condition : float, default=1e8
         Neighbourhoods whose design is worse conditioned are flagged degenerate.
+    thin_condition : float, optional
+        With ``order`` above 1: a direction the neighbourhood spans less than
+        ``1 / thin_condition`` of its widest extent (a singular value of the
+        weighted, centred offsets below that fraction of the largest) enters
+        the fit linearly only, without higher-order monomials. On a thin
+        attractor sheet the monomials of the thin coordinate alias the
+        unmodelled curvature along the sheet, amplified by the condition
+        number, into that direction's slope (hyperchaotic Rössler at
+        ``thin_condition=None``: λ1 52 times the model's; see
+        docs/validation.md). Neighbourhoods no thinner are fitted as without
+        it, to rounding. ``None``: every direction gets every monomial.
     on_degenerate : {"warn", "raise", "ignore"}, default="warn"
         What to do when a batch of queries contains degenerate neighbourhoods
         (they are flagged in :class:`LocalFit` in every case).
@@ -280,6 +292,7 @@ class LocalLinearMaps(BaseEstimator):
         ridge: float = 0.0,
         scale="std",
         max_condition: float = 1e8,
+        thin_condition: float | None = None,
         on_degenerate: str = "warn",
         chunk_size: int = 4096,
         check_coordinates: str = "raise",
@@ -293,6 +306,7 @@ class LocalLinearMaps(BaseEstimator):
         self.ridge = ridge
         self.scale = scale
         self.max_condition = max_condition
+        self.thin_condition = thin_condition
         self.on_degenerate = on_degenerate
         self.chunk_size = chunk_size
         self.check_coordinates = check_coordinates
@@ -574,6 +588,12 @@ class LocalLinearMaps(BaseEstimator):
         ``v = (z - z_q) / radius_q`` in scaled coordinates, to ``s' - s_q``.
         """
         n, d = self.state_dim_, self.n_features_
+        if polynomial and self.thin_condition is not None and self.order > 1:
+            # A thin neighbourhood's polynomial is in its projected monomials.
+            raise ValueError(
+                "the fitted polynomials are not available with thin_condition; "
+                "set thin_condition=None"
+            )
         if self.discrete_actions_:
             group = match_actions(u, self.action_values_, "actions")
             zq = to_box(x, self.scale_, self.boxsize_)
@@ -616,6 +636,12 @@ class LocalLinearMaps(BaseEstimator):
         coef, rank, sing_lin = centred_lstsq(xc, yc, d, self.ridge)
         with np.errstate(divide="ignore", invalid="ignore"):
             condition = np.where(sing_lin[:, -1] > 0, sing_lin[:, 0] / sing_lin[:, -1], np.inf)
+        if self.thin_condition is not None and self.order > 1:
+            thin = np.flatnonzero((condition > self.thin_condition) & (radius > 0))
+            if thin.size:
+                xc[thin], x_mean[thin], coef[thin], rank[thin] = self._fit_thin(
+                    unit[thin], omega[thin], xc[thin, :, :d], yc[thin]
+                )
         intercept = y_mean - (x_mean[:, None, :] @ coef)[:, 0, :]
 
         resid = yc - xc @ coef
@@ -644,6 +670,28 @@ class LocalLinearMaps(BaseEstimator):
         if not polynomial:
             return fit
         return fit, np.concatenate([intercept[:, None, :], coef], axis=1)
+
+    def _fit_thin(self, unit, omega, xc_linear, yc):
+        """Refit of thin neighbourhoods (``thin_condition``): thin directions enter linearly.
+
+        The higher-order monomials are those of the offsets projected onto the
+        directions the neighbourhood spans (singular values of the weighted,
+        centred linear design ``xc_linear`` at least ``1 / thin_condition`` of
+        the largest); the linear columns stay the full offsets. The projected
+        monomials are linearly dependent, so the truncated SVD solves it.
+        Returns the new centred design, its weighted mean, the coefficients
+        and the numerical rank.
+        """
+        d = unit.shape[-1]
+        _, sing, vt = np.linalg.svd(xc_linear, full_matrices=False)
+        spanned = sing >= sing[:, :1] / self.thin_condition
+        projector = vt.transpose(0, 2, 1) @ (spanned[..., None] * vt)  # symmetric
+        design = polynomial_features(unit @ projector, self.order)
+        design[..., :d] = unit
+        x_mean = (omega[:, None, :] @ design)[:, 0, :]
+        xc = np.sqrt(omega)[..., None] * (design - x_mean[:, None, :])
+        coef, rank, _ = svd_lstsq(xc, yc, d, self.ridge)
+        return xc, x_mean, coef, rank
 
     def jacobians(self, states, actions=None) -> tuple[np.ndarray, np.ndarray]:
         """Estimated Jacobians of the ``evolution_steps``-step map.

@@ -64,6 +64,7 @@ _MAP_PARAMS = (
     "ridge",
     "scale",
     "max_condition",
+    "thin_condition",
     "on_degenerate",
     "chunk_size",
     "check_coordinates",
@@ -295,6 +296,10 @@ class SampleLyapunov(BaseEstimator):
         exponents: on Lorenz, ``ridge=1e-12`` moves ``lambda_3`` by 3%.
     scale : "std", None or array_like, default="std"
     max_condition : float, default=1e8
+    thin_condition : float, optional
+        Directions a neighbourhood spans less than ``1 / thin_condition`` of
+        its widest extent enter its fit linearly only (with ``order`` above
+        1; not with ``predictor="blend"``).
     on_degenerate : {"warn", "raise", "ignore"}, default="warn"
         See :class:`~lyapest.local_maps.LocalLinearMaps`.
     chunk_size : int, default=4096
@@ -388,6 +393,7 @@ class SampleLyapunov(BaseEstimator):
         ridge: float = 0.0,
         scale="std",
         max_condition: float = 1e8,
+        thin_condition: float | None = None,
         on_degenerate: str = "warn",
         chunk_size: int = 4096,
         check_coordinates: str = "raise",
@@ -411,6 +417,7 @@ class SampleLyapunov(BaseEstimator):
         self.ridge = ridge
         self.scale = scale
         self.max_condition = max_condition
+        self.thin_condition = thin_condition
         self.on_degenerate = on_degenerate
         self.chunk_size = chunk_size
         self.check_coordinates = check_coordinates
@@ -435,6 +442,11 @@ class SampleLyapunov(BaseEstimator):
             raise ValueError(
                 f"horizon={self.horizon} must be a multiple of evolution_steps="
                 f"{self.evolution_steps}"
+            )
+        if self.predictor == "blend" and self.thin_condition is not None:
+            raise ValueError(
+                "thin_condition is not supported with predictor='blend' (the blend "
+                "evaluates each fit's polynomial away from its neighbourhood)"
             )
 
     def fit(self, dataset: TrajectoryDataset, y=None) -> SampleLyapunov:
