@@ -87,6 +87,27 @@ PARAM_CHECKS = {
 }
 
 
+def _unprojected(coef, projector, order: int) -> np.ndarray:
+    """Coefficients on the monomials of ``v`` of the polynomial ``coef`` of ``projector v``.
+
+    A monomial of ``P v`` is a polynomial of ``v`` of the same degree:
+    ``monomials(V P) = monomials(V) T`` holds for every ``V``, so ``T`` is
+    solved from generic points (twice as many as monomials; fixed, so the
+    result is reproducible). The linear block of ``coef`` is kept as is
+    (the linear columns of a thin fit are the unprojected offsets).
+    """
+    d = projector.shape[-1]
+    n_mono = coef.shape[1]
+    points = np.random.default_rng(0).uniform(-1.0, 1.0, size=(2 * n_mono, d))
+    basis = polynomial_features(points, order)[:, d:]  # (2 q, q - d): degree 2 and up
+    projected = polynomial_features(points @ projector, order)[..., d:]  # P symmetric
+    transform = np.linalg.lstsq(basis, projected.transpose(1, 0, 2).reshape(len(basis), -1))[0]
+    transform = transform.reshape(n_mono - d, len(projector), n_mono - d).transpose(1, 0, 2)
+    out = coef.copy()
+    out[:, d:] = transform @ coef[:, d:]
+    return out
+
+
 def n_coefficients(n_features: int, order: int) -> int:
     """Coefficients per output of a local polynomial fit (intercept included).
 
@@ -588,12 +609,6 @@ class LocalLinearMaps(BaseEstimator):
         ``v = (z - z_q) / radius_q`` in scaled coordinates, to ``s' - s_q``.
         """
         n, d = self.state_dim_, self.n_features_
-        if polynomial and self.thin_condition is not None and self.order > 1:
-            # A thin neighbourhood's polynomial is in its projected monomials.
-            raise ValueError(
-                "the fitted polynomials are not available with thin_condition; "
-                "set thin_condition=None"
-            )
         if self.discrete_actions_:
             group = match_actions(u, self.action_values_, "actions")
             zq = to_box(x, self.scale_, self.boxsize_)
@@ -639,7 +654,7 @@ class LocalLinearMaps(BaseEstimator):
         if self.thin_condition is not None and self.order > 1:
             thin = np.flatnonzero((condition > self.thin_condition) & (radius > 0))
             if thin.size:
-                xc[thin], x_mean[thin], coef[thin], rank[thin] = self._fit_thin(
+                coef[thin], rank[thin] = self._fit_thin(
                     unit[thin], omega[thin], xc[thin, :, :d], yc[thin]
                 )
         intercept = y_mean - (x_mean[:, None, :] @ coef)[:, 0, :]
@@ -678,9 +693,10 @@ class LocalLinearMaps(BaseEstimator):
         directions the neighbourhood spans (singular values of the weighted,
         centred linear design ``xc_linear`` at least ``1 / thin_condition`` of
         the largest); the linear columns stay the full offsets. The projected
-        monomials are linearly dependent, so the truncated SVD solves it.
-        Returns the new centred design, its weighted mean, the coefficients
-        and the numerical rank.
+        monomials are linearly dependent, so the truncated SVD solves it. The
+        fitted polynomial is returned in the monomials of the unprojected
+        offsets (the same function of them), so that it evaluates as any
+        other fit's. Returns the coefficients and the numerical rank.
         """
         d = unit.shape[-1]
         _, sing, vt = np.linalg.svd(xc_linear, full_matrices=False)
@@ -691,7 +707,7 @@ class LocalLinearMaps(BaseEstimator):
         x_mean = (omega[:, None, :] @ design)[:, 0, :]
         xc = np.sqrt(omega)[..., None] * (design - x_mean[:, None, :])
         coef, rank, _ = svd_lstsq(xc, yc, d, self.ridge)
-        return xc, x_mean, coef, rank
+        return _unprojected(coef, projector, self.order), rank
 
     def jacobians(self, states, actions=None) -> tuple[np.ndarray, np.ndarray]:
         """Estimated Jacobians of the ``evolution_steps``-step map.

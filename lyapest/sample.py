@@ -299,7 +299,7 @@ class SampleLyapunov(BaseEstimator):
     thin_condition : float, optional
         Directions a neighbourhood spans less than ``1 / thin_condition`` of
         its widest extent enter its fit linearly only (with ``order`` above
-        1; not with ``predictor="blend"``).
+        1); see :class:`~lyapest.local_maps.LocalLinearMaps`.
     on_degenerate : {"warn", "raise", "ignore"}, default="warn"
         See :class:`~lyapest.local_maps.LocalLinearMaps`.
     chunk_size : int, default=4096
@@ -442,11 +442,6 @@ class SampleLyapunov(BaseEstimator):
             raise ValueError(
                 f"horizon={self.horizon} must be a multiple of evolution_steps="
                 f"{self.evolution_steps}"
-            )
-        if self.predictor == "blend" and self.thin_condition is not None:
-            raise ValueError(
-                "thin_condition is not supported with predictor='blend' (the blend "
-                "evaluates each fit's polynomial away from its neighbourhood)"
             )
 
     def fit(self, dataset: TrajectoryDataset, y=None) -> SampleLyapunov:

@@ -16,6 +16,8 @@ import numpy as np
 import pytest
 
 from lyapest import LocalLinearMaps, SampleLyapunov
+from lyapest.local_maps import _unprojected
+from lyapest.lstsq import polynomial_features
 from tests.systems.test_zoo_verdict import REFERENCES, zoo_series
 
 
@@ -65,9 +67,31 @@ def test_bad_thin_condition_is_named(rossler_hyperchaos, value):
         LocalLinearMaps(order=2, thin_condition=value).fit(rossler_hyperchaos)
 
 
-def test_not_with_the_blend_or_its_polynomials(rossler_hyperchaos):
-    with pytest.raises(ValueError, match="thin_condition.*blend"):
-        SampleLyapunov(predictor="blend", thin_condition=100).fit(rossler_hyperchaos)
-    maps = LocalLinearMaps(order=2, thin_condition=100, on_degenerate="ignore")
-    with pytest.raises(ValueError, match="polynomials are not available with thin_condition"):
-        maps.fit(rossler_hyperchaos).along(return_polynomial=True)
+@pytest.mark.parametrize("d, order, rank", [(3, 2, 2), (3, 3, 1), (5, 2, 3), (5, 3, 4)])
+def test_unprojected_polynomial_is_the_same_function(d, order, rank):
+    # sum_m c_m mono_m(P v) == sum_m c'_m mono_m(v) for every v: the thin fit's
+    # polynomial evaluates (the blend, spectrum()) as any other fit's.
+    rng = np.random.default_rng(d * 10 + order)
+    basis = np.linalg.qr(rng.standard_normal((4, d, d)))[0][..., :rank]
+    projector = basis @ basis.transpose(0, 2, 1)
+    q = polynomial_features(np.zeros((1, d)), order).shape[-1]
+    coef = rng.standard_normal((4, q, 2))
+    v = rng.uniform(-1, 1, size=(4, 50, d))
+    projected = polynomial_features(v @ projector, order)
+    projected[..., :d] = v  # the linear columns stay unprojected
+    np.testing.assert_allclose(
+        polynomial_features(v, order) @ _unprojected(coef, projector, order),
+        projected @ coef,
+        atol=1e-10,
+    )
+
+
+def test_blend_uses_the_thin_fits(rossler_hyperchaos):
+    # The blend's polynomials at the recorded samples are the thin fits.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        blend = SampleLyapunov(predictor="blend", thin_condition=100, checks="fast")
+        local = SampleLyapunov(thin_condition=100, checks="fast")
+        a = blend.fit(rossler_hyperchaos).jacobians_
+        b = local.fit(rossler_hyperchaos).jacobians_
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
