@@ -102,3 +102,17 @@ def test_estimate_evolution_steps_auto(tmp_path, capsys):
     assert "evolution steps: 2" in capsys.readouterr().out
     assert main(["estimate", path, "--evolution-steps", "3"]) == 2
     assert "must be a multiple of --evolution-steps 3" in capsys.readouterr().err
+
+
+def test_estimate_thin_condition(tmp_path, capsys):
+    from tests.systems.test_zoo_verdict import REFERENCES, zoo_series
+
+    path = tmp_path / "rossler_hyperchaos.npz"
+    zoo_series("rossler_hyperchaos").save(path)
+    args = ["estimate", str(path), "--checks", "fast", "--thin-condition", "100"]
+    assert main(args) == 0
+    rows = [ln.split() for ln in capsys.readouterr().out.splitlines() if ln.startswith("lambda_")]
+    reference = REFERENCES["rossler_hyperchaos"]["exponents"][0]
+    assert float(rows[0][1]) == pytest.approx(reference, rel=0.10)  # default: +2035 %
+    assert main(["estimate", str(path), "--thin-condition", "1"]) == 2
+    assert "must be a number above 1, got 1" in capsys.readouterr().err

@@ -46,6 +46,17 @@ def _order(text: str) -> int | str:
     return text if text == "auto" else int(text)
 
 
+def _thin_condition(text: str) -> float:
+    """``--thin-condition``: a finite number above 1."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (np.isfinite(value) and value > 1):
+        raise argparse.ArgumentTypeError(f"must be a number above 1, got {text}")
+    return value
+
+
 def _add_estimate(subparsers) -> None:
     parser = subparsers.add_parser(
         "estimate",
@@ -83,6 +94,15 @@ def _add_estimate(subparsers) -> None:
         help="polynomial order of the local maps (default: from the dimension); auto: "
         "the order whose maps best predict held-out successors (SampleLyapunov("
         "order='auto'), for noisy data)",
+    )
+    parser.add_argument(
+        "--thin-condition",
+        type=_thin_condition,
+        default=None,
+        metavar="KAPPA",
+        help="directions a neighbourhood spans less than 1/KAPPA of its widest extent "
+        "enter its fit linearly only (SampleLyapunov(thin_condition=KAPPA); 100 for "
+        "attractors with thin sheets; default: off)",
     )
     parser.add_argument(
         "--evolution-steps",
@@ -142,6 +162,7 @@ def _run_estimate(args: argparse.Namespace) -> int:
         horizon=args.horizon,
         evolution_steps=steps,
         order=args.order,
+        thin_condition=args.thin_condition,
         base=args.base,
         random_state=args.seed,
         **_fit_check_params(args),
