@@ -185,11 +185,14 @@ def _zoo_first_coordinate(name, n=5000, transient=1000):
     return s.wrap(s.rollout(s.typical_state, n_steps=n + transient)[transient:])[:, 0]
 
 
-@pytest.mark.parametrize("name, mi_lag", [("duffing_map", 42), ("burgers", 12)])
-def test_choose_embedding_gives_a_map_lag_one(name, mi_lag):
+@pytest.mark.parametrize("name", ["duffing_map", "burgers"])
+def test_choose_embedding_gives_a_map_lag_one(name):
     """A map's iterates are not oversampled: the delay is 1, not a minimum of the MI's noise."""
     x = _zoo_first_coordinate(name)
-    assert mutual_information_lag(x) == mi_lag  # the premise: a spurious first minimum
+    # The premise: a spurious first minimum far from 1. Where it falls depends on the
+    # series' last bits, which a chaotic map's rollout takes from the CPU's floating
+    # point (Holmes' Duffing map: 42 on one machine, 46 on another; Burgers: 12).
+    assert mutual_information_lag(x) >= 10
     choice = choose_embedding(x)
     assert (choice.lag, choice.dim) == (1, 2)
 
