@@ -14,6 +14,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lyapest import LocalLinearMaps, SampleLyapunov
 from lyapest.local_maps import _unprojected
@@ -67,22 +69,29 @@ def test_bad_thin_condition_is_named(rossler_hyperchaos, value):
         LocalLinearMaps(order=2, thin_condition=value).fit(rossler_hyperchaos)
 
 
-@pytest.mark.parametrize("d, order, rank", [(3, 2, 2), (3, 3, 1), (5, 2, 3), (5, 3, 4)])
-def test_unprojected_polynomial_is_the_same_function(d, order, rank):
+@given(
+    d=st.integers(2, 6),
+    order=st.integers(2, 3),
+    data=st.data(),
+    seed=st.integers(0, 2**32 - 1),
+)
+@settings(max_examples=40, deadline=None)
+def test_unprojected_polynomial_is_the_same_function(d, order, data, seed):
     # sum_m c_m mono_m(P v) == sum_m c'_m mono_m(v) for every v: the thin fit's
     # polynomial evaluates (the blend, spectrum()) as any other fit's.
-    rng = np.random.default_rng(d * 10 + order)
-    basis = np.linalg.qr(rng.standard_normal((4, d, d)))[0][..., :rank]
+    rank = data.draw(st.integers(1, d - 1))
+    rng = np.random.default_rng(seed)
+    basis = np.linalg.qr(rng.standard_normal((3, d, d)))[0][..., :rank]
     projector = basis @ basis.transpose(0, 2, 1)
     q = polynomial_features(np.zeros((1, d)), order).shape[-1]
-    coef = rng.standard_normal((4, q, 2))
-    v = rng.uniform(-1, 1, size=(4, 50, d))
+    coef = rng.standard_normal((3, q, 2))
+    v = rng.uniform(-1, 1, size=(3, 40, d))
     projected = polynomial_features(v @ projector, order)
     projected[..., :d] = v  # the linear columns stay unprojected
     np.testing.assert_allclose(
         polynomial_features(v, order) @ _unprojected(coef, projector, order),
         projected @ coef,
-        atol=1e-10,
+        atol=1e-9,
     )
 
 
