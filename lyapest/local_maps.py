@@ -46,7 +46,7 @@ from lyapest.discrete_actions import (
     match_actions,
     query_actions,
 )
-from lyapest.lstsq import KERNELS, centred_lstsq, polynomial_features, svd_lstsq
+from lyapest.lstsq import KERNELS, centred_lstsq, polynomial_features, thin_lstsq
 from lyapest.neighbours import GroupedSearch, to_box
 from lyapest.validation import (
     as_states,
@@ -85,27 +85,6 @@ PARAM_CHECKS = {
     "check_coordinates": partial(check_option, options=CHECK_MODES),
     "action_kind": partial(check_option, options=ACTION_KINDS),
 }
-
-
-def _unprojected(coef, projector, order: int) -> np.ndarray:
-    """Coefficients on the monomials of ``v`` of the polynomial ``coef`` of ``projector v``.
-
-    A monomial of ``P v`` is a polynomial of ``v`` of the same degree:
-    ``monomials(V P) = monomials(V) T`` holds for every ``V``, so ``T`` is
-    solved from generic points (twice as many as monomials; fixed, so the
-    result is reproducible). The linear block of ``coef`` is kept as is
-    (the linear columns of a thin fit are the unprojected offsets).
-    """
-    d = projector.shape[-1]
-    n_mono = coef.shape[1]
-    points = np.random.default_rng(0).uniform(-1.0, 1.0, size=(2 * n_mono, d))
-    basis = polynomial_features(points, order)[:, d:]  # (2 q, q - d): degree 2 and up
-    projected = polynomial_features(points @ projector, order)[..., d:]  # P symmetric
-    transform = np.linalg.lstsq(basis, projected.transpose(1, 0, 2).reshape(len(basis), -1))[0]
-    transform = transform.reshape(n_mono - d, len(projector), n_mono - d).transpose(1, 0, 2)
-    out = coef.copy()
-    out[:, d:] = transform @ coef[:, d:]
-    return out
 
 
 def n_coefficients(n_features: int, order: int) -> int:
@@ -654,8 +633,14 @@ class LocalLinearMaps(BaseEstimator):
         if self.thin_condition is not None and self.order > 1:
             thin = np.flatnonzero((condition > self.thin_condition) & (radius > 0))
             if thin.size:
-                coef[thin], rank[thin] = self._fit_thin(
-                    unit[thin], omega[thin], xc[thin, :, :d], yc[thin]
+                coef[thin], rank[thin] = thin_lstsq(
+                    unit[thin],
+                    omega[thin],
+                    xc[thin, :, :d],
+                    yc[thin],
+                    self.order,
+                    self.thin_condition,
+                    self.ridge,
                 )
         intercept = y_mean - (x_mean[:, None, :] @ coef)[:, 0, :]
 
@@ -685,29 +670,6 @@ class LocalLinearMaps(BaseEstimator):
         if not polynomial:
             return fit
         return fit, np.concatenate([intercept[:, None, :], coef], axis=1)
-
-    def _fit_thin(self, unit, omega, xc_linear, yc):
-        """Refit of thin neighbourhoods (``thin_condition``): thin directions enter linearly.
-
-        The higher-order monomials are those of the offsets projected onto the
-        directions the neighbourhood spans (singular values of the weighted,
-        centred linear design ``xc_linear`` at least ``1 / thin_condition`` of
-        the largest); the linear columns stay the full offsets. The projected
-        monomials are linearly dependent, so the truncated SVD solves it. The
-        fitted polynomial is returned in the monomials of the unprojected
-        offsets (the same function of them), so that it evaluates as any
-        other fit's. Returns the coefficients and the numerical rank.
-        """
-        d = unit.shape[-1]
-        _, sing, vt = np.linalg.svd(xc_linear, full_matrices=False)
-        spanned = sing >= sing[:, :1] / self.thin_condition
-        projector = vt.transpose(0, 2, 1) @ (spanned[..., None] * vt)  # symmetric
-        design = polynomial_features(unit @ projector, self.order)
-        design[..., :d] = unit
-        x_mean = (omega[:, None, :] @ design)[:, 0, :]
-        xc = np.sqrt(omega)[..., None] * (design - x_mean[:, None, :])
-        coef, rank, _ = svd_lstsq(xc, yc, d, self.ridge)
-        return _unprojected(coef, projector, self.order), rank
 
     def jacobians(self, states, actions=None) -> tuple[np.ndarray, np.ndarray]:
         """Estimated Jacobians of the ``evolution_steps``-step map.

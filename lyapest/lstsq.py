@@ -4,16 +4,19 @@ The kernel weights of the neighbours (:data:`KERNELS`), the design of a local
 fit (:func:`polynomial_features`: the monomials of the radius-normalised
 offsets) and its solve (:func:`centred_lstsq`: Householder
 QR where the design is provably well conditioned, the truncated SVD of
-:func:`svd_lstsq` elsewhere). Used by :class:`lyapest.local_maps.LocalLinearMaps`.
+:func:`svd_lstsq` elsewhere), and the refit of thin neighbourhoods whose thin
+directions enter linearly (:func:`thin_lstsq`). Used by
+:class:`lyapest.local_maps.LocalLinearMaps`.
 """
 
 from __future__ import annotations
 
+from functools import cache
 from itertools import combinations_with_replacement
 
 import numpy as np
 
-__all__ = ["KERNELS", "polynomial_features", "centred_lstsq", "svd_lstsq"]
+__all__ = ["KERNELS", "polynomial_features", "centred_lstsq", "svd_lstsq", "thin_lstsq"]
 
 #: Singular values below this fraction of the largest count as zero (numerical rank).
 _RCOND = 1e-13
@@ -167,3 +170,87 @@ def svd_lstsq(xc, yc, n_linear: int, ridge: float):
     # Batched matmuls (BLAS) rather than one many-operand einsum.
     coef = vt.transpose(0, 2, 1) @ (filt[..., None] * (u_svd.transpose(0, 2, 1) @ yc))
     return coef, keep.sum(axis=1), sing_lin
+
+
+def thin_lstsq(unit, omega, xc_linear, yc, order: int, thin_condition: float, ridge: float):
+    """Refit of thin neighbourhoods: their thin directions enter the fit linearly.
+
+    The higher-order monomials are those of the offsets projected onto the
+    directions a neighbourhood spans (singular values of its weighted,
+    centred linear design ``xc_linear`` at least ``1 / thin_condition`` of
+    the largest); the linear columns stay the full offsets. The projected
+    monomials are linearly dependent, so the truncated SVD solves it. The
+    polynomial is returned on the monomials of the unprojected offsets
+    (:func:`unprojected`: the same function of them), so that it evaluates
+    like any other fit's.
+
+    Parameters
+    ----------
+    unit : ndarray of shape (batch, k, d)
+        Radius-normalised offsets of the neighbours.
+    omega : ndarray of shape (batch, k)
+        Normalised kernel weights.
+    xc_linear : ndarray of shape (batch, k, d)
+        Weighted, centred linear design (the first ``d`` columns of the fit's).
+    yc : ndarray of shape (batch, k, n)
+        Weighted, centred targets.
+    order : int
+    thin_condition : float
+    ridge : float
+
+    Returns
+    -------
+    coef : ndarray of shape (batch, q, n)
+        On the columns of ``polynomial_features(unit, order)``.
+    rank : ndarray of int of shape (batch,)
+    """
+    d = unit.shape[-1]
+    _, sing, vt = np.linalg.svd(xc_linear, full_matrices=False)
+    spanned = sing >= sing[:, :1] / thin_condition
+    projector = vt.transpose(0, 2, 1) @ (spanned[..., None] * vt)  # symmetric
+    design = polynomial_features(unit @ projector, order)
+    design[..., :d] = unit
+    x_mean = (omega[:, None, :] @ design)[:, 0, :]
+    xc = np.sqrt(omega)[..., None] * (design - x_mean[:, None, :])
+    coef, rank, _ = svd_lstsq(xc, yc, d, ridge)
+    return unprojected(coef, projector, order), rank
+
+
+def unprojected(coef, projector, order: int) -> np.ndarray:
+    """Coefficients on the monomials of ``v`` of the polynomial ``coef`` of ``projector v``.
+
+    A monomial of ``P v`` is a polynomial of ``v`` of the same degree, so the
+    function is one on the monomials of ``v``: its values at fixed generic
+    points, mapped back by the points' monomial pseudo-inverse
+    (:func:`_monomial_points`). The linear block is kept as is (the linear
+    columns of a thin fit are the unprojected offsets).
+
+    Parameters
+    ----------
+    coef : ndarray of shape (batch, q, n)
+    projector : ndarray of shape (batch, d, d)
+        Symmetric.
+    order : int
+    """
+    d = projector.shape[-1]
+    points, inverse = _monomial_points(d, order)
+    # The degree >= 2 part of the polynomial of P v, at the points (P symmetric).
+    values = polynomial_features(points @ projector, order)[..., d:] @ coef[:, d:]
+    out = coef.copy()
+    out[:, d:] = inverse @ values
+    return out
+
+
+@cache
+def _monomial_points(d: int, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Fixed points in ``[-1, 1]^d`` and the pseudo-inverse of their high monomials.
+
+    Twice as many points as monomials; the pseudo-inverse of their degree >= 2
+    monomials takes a polynomial's values there to its coefficients.
+    """
+    n_high = polynomial_features(np.zeros((1, d)), order).shape[-1] - d
+    points = np.random.default_rng(0).uniform(-1.0, 1.0, size=(2 * (n_high + d), d))
+    points.flags.writeable = False
+    inverse = np.linalg.pinv(polynomial_features(points, order)[:, d:])
+    inverse.flags.writeable = False
+    return points, inverse

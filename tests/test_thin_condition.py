@@ -18,8 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lyapest import LocalLinearMaps, SampleLyapunov
-from lyapest.local_maps import _unprojected
-from lyapest.lstsq import polynomial_features
+from lyapest.lstsq import polynomial_features, unprojected
 from tests.systems.test_zoo_verdict import REFERENCES, zoo_series
 
 
@@ -89,7 +88,7 @@ def test_unprojected_polynomial_is_the_same_function(d, order, data, seed):
     projected = polynomial_features(v @ projector, order)
     projected[..., :d] = v  # the linear columns stay unprojected
     np.testing.assert_allclose(
-        polynomial_features(v, order) @ _unprojected(coef, projector, order),
+        polynomial_features(v, order) @ unprojected(coef, projector, order),
         projected @ coef,
         atol=1e-9,
     )
