@@ -34,9 +34,10 @@ from lyapest.blend import BlendedMaps
 from lyapest.dataset import TrajectoryDataset
 from lyapest.evolution_steps import shortest_mean_period
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
-from lyapest.local_maps import LocalFit, LocalLinearMaps, default_n_neighbors, n_coefficients
+from lyapest.local_maps import LocalFit, LocalLinearMaps, default_n_neighbors
+from lyapest.map_choices import auto_order, neighbor_ladder, order_by_holdout
 from lyapest.predictor import predictor_spectra
-from lyapest.reliability import GLOBAL_LIMITS, Verdict, global_verdict, relative_change
+from lyapest.reliability import GLOBAL_LIMITS, Verdict, global_verdict
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import (
     check_int,
@@ -50,8 +51,6 @@ __all__ = [
     "SampleLyapunov",
     "AlongSpectra",
     "SampleGlobalSpectrum",
-    "auto_order",
-    "choose_order",
     "predictor_spectra",
 ]
 
@@ -96,71 +95,6 @@ def _check_n_neighbors(value, name: str):
 
 
 PARAM_CHECKS["n_neighbors"] = _check_n_neighbors
-
-#: ``n_neighbors="auto"``: the largest count it tries, and the fraction of the
-#: usable transitions it may take.
-AUTO_NEIGHBORS_MAX = 1024
-_AUTO_NEIGHBORS_FRACTION = 0.1
-
-#: ``order=None`` picks the highest order up to 3 with at most this many coefficients.
-_AUTO_ORDER_MAX_COEFFICIENTS = 30
-
-#: ``order="auto"``: a lower order replaces a higher one only where its median
-#: held-out error is below the higher's by more than this fraction, and errors
-#: below the floor (clean data fitted to rounding) count as equal.
-ORDER_MARGIN = 0.1
-ORDER_ERROR_FLOOR = 1e-6
-
-
-def auto_order(n_features: int) -> int:
-    """Default polynomial order of the local maps for ``n_features = n + m`` regressors.
-
-    The highest order up to 3 whose fit dimension ``C(d + order, order)`` is at
-    most 30: cubic up to 3 coordinates, quadratic up to 6, linear beyond.
-    Higher orders remove the curvature bias of the Jacobian (the cubic terms
-    of a flow's one-step map are ``O(dt^2)``, so a cubic fit leaves ``O(dt^3)``);
-    the cap keeps the neighbourhoods, which need about twice the fit dimension
-    of points, small.
-
-    Parameters
-    ----------
-    n_features : int
-
-    Returns
-    -------
-    int
-    """
-    for order in (3, 2):
-        if n_coefficients(n_features, order) <= _AUTO_ORDER_MAX_COEFFICIENTS:
-            return order
-    return 1
-
-
-def choose_order(path) -> int:
-    """The local-map order ``order="auto"`` takes from held-out prediction errors.
-
-    The highest order whose median held-out error (:meth:`LocalLinearMaps.
-    holdout_errors`) is within :data:`ORDER_MARGIN` of the smallest; errors
-    below :data:`ORDER_ERROR_FLOOR` count as the floor. On clean data every
-    order fits to rounding or the highest fits best, and the highest is kept
-    (its Jacobian is the derivative at the sample, not a secant); with
-    measurement noise the extra coefficients of a higher order fit the noise,
-    its held-out error rises above the linear fit's, and a lower order wins.
-
-    Parameters
-    ----------
-    path : sequence of (int, float)
-        ``(order, median held-out error)``, in increasing order.
-
-    Returns
-    -------
-    int
-    """
-    errors = np.array([max(err, ORDER_ERROR_FLOOR) for _, err in path])
-    if not np.isfinite(errors).any():
-        return path[-1][0]
-    within = errors <= (1.0 + ORDER_MARGIN) * np.nanmin(errors)
-    return path[int(np.flatnonzero(within)[-1])][0]
 
 
 @dataclass(frozen=True)
@@ -254,7 +188,7 @@ class SampleLyapunov(BaseEstimator):
         from the data: the default count, doubled until the global
         ``lambda_1`` at a count and at twice it agree within the verdict's
         ``neighbours`` limit (:data:`~lyapest.reliability.GLOBAL_LIMITS`), at
-        most :data:`AUTO_NEIGHBORS_MAX` and a tenth of the transitions;
+        most :data:`~lyapest.map_choices.AUTO_NEIGHBORS_MAX` and a tenth of the transitions;
         where no count settles, the one ``lambda_1`` moved least from (and the
         verdict says it did not settle). Noise is what it is for: on a
         flow with 0.5 % measurement noise the default neighbourhoods are a
@@ -266,7 +200,7 @@ class SampleLyapunov(BaseEstimator):
     horizon : int, default=20
         Steps ``T`` of the truncated spectra; a multiple of ``evolution_steps``.
     order : {1, 2, 3, "auto"}, optional
-        Polynomial order of the local maps; default :func:`auto_order` of the
+        Polynomial order of the local maps; default :func:`~lyapest.map_choices.auto_order` of the
         number of state and action coordinates (cubic up to 3). Higher orders
         make the linear part the Jacobian at the sample instead of a secant
         over the neighbourhood. On Lorenz (``dt = 0.01``, ``N = 20000``) the
@@ -274,7 +208,7 @@ class SampleLyapunov(BaseEstimator):
         0.3% and ``lambda_3`` within 37%, 1.7%, 0.15%. ``"auto"`` fits every
         order up to that default and keeps the one whose maps best predict
         each sample's successor with the sample left out
-        (:func:`choose_order`; the errors are in ``order_path_``): the default
+        (:func:`~lyapest.map_choices.choose_order`; the errors are in ``order_path_``): the default
         on clean data, a lower order where measurement noise makes the extra
         coefficients fit the noise. Every order fits the neighbourhoods of
         the default order's count (with ``n_neighbors="auto"``, the count
@@ -476,7 +410,7 @@ class SampleLyapunov(BaseEstimator):
         if self.order == "auto":
             k = map_params["n_neighbors"]
             k = default_n_neighbors(n_features, self.order_) if k is None else k
-            self.order_, self.order_path_, chosen = self._auto_order(dataset, map_params, k)
+            self.order_, self.order_path_, chosen = order_by_holdout(dataset, map_params, k)
         map_params["order"] = self.order_
         if chosen is None:
             maps = LocalLinearMaps(**map_params).fit(dataset)
@@ -502,54 +436,15 @@ class SampleLyapunov(BaseEstimator):
             self._along = self._fits_along()
         return self
 
-    def _auto_order(self, dataset: TrajectoryDataset, map_params: dict, n_neighbors: int):
-        """``order="auto"``: the order whose local maps best predict held-out successors.
-
-        Every order fits the same ``n_neighbors`` neighbourhoods (the default
-        order's count), so the orders differ only in the polynomial. Returns
-        the order, the path ``[(order, median held-out error), ...]`` and the
-        chosen order's ``(maps, fits along the data)``.
-        """
-        if self.theiler_window is None:
-            raise ValueError(
-                "order='auto' compares orders by how well each sample's successor is "
-                "predicted without it, which needs theiler_window >= 0 (got None)"
-            )
-        n_features = dataset.state_dim + dataset.action_dim
-        path, fitted = [], {}
-        for order in range(1, auto_order(n_features) + 1):
-            params = {**map_params, "order": order, "n_neighbors": n_neighbors}
-            params["on_degenerate"] = "ignore"  # reported once, for the chosen order
-            try:
-                maps = LocalLinearMaps(**params).fit(dataset)
-            except ValueError:  # e.g. n_neighbors too few for this order's coefficients
-                continue
-            along = maps.along(dataset)
-            path.append((order, float(np.nanmedian(maps.holdout_errors(along)))))
-            fitted[order] = (maps, along)
-        if not path:  # no order fits: let the default order's fit raise its own error
-            return auto_order(n_features), None, None
-        order = choose_order(path)
-        return order, path, fitted[order]
-
     def _auto_neighbors(self, dataset: TrajectoryDataset) -> tuple[int, list[tuple[int, float]]]:
-        """``n_neighbors="auto"``: the first count whose ``lambda_1`` twice the count confirms."""
-        limit = GLOBAL_LIMITS["neighbours"][0]
-        k = default_n_neighbors(dataset.state_dim + dataset.action_dim, self.order_)
-        k_max = min(AUTO_NEIGHBORS_MAX, int(_AUTO_NEIGHBORS_FRACTION * dataset.n_transitions))
+        """``n_neighbors="auto"`` (:func:`~lyapest.map_choices.neighbor_ladder`)."""
 
         def lambda1(count: int) -> float:
             return self._refit_lambda1(dataset, n_neighbors=count, checks="fast", n_bootstrap=1)
 
-        path = [(k, lambda1(k))]
-        changes = []
-        while 2 * path[-1][0] <= k_max:
-            path.append((2 * path[-1][0], lambda1(2 * path[-1][0])))
-            changes.append(relative_change(path[-2][1], path[-1][1]))
-            if changes[-1] <= limit:
-                return path[-2][0], path
-        # None settles: the count lambda_1 moved least from (the verdict flags it).
-        return (path[int(np.argmin(changes))][0] if changes else k), path
+        start = default_n_neighbors(dataset.state_dim + dataset.action_dim, self.order_)
+        limit = GLOBAL_LIMITS["neighbours"][0]
+        return neighbor_ladder(lambda1, start, dataset.n_transitions, limit)
 
     def _fits_along(self) -> LocalFit:
         # With the blend, one pass gives the fits along the data and every polynomial.

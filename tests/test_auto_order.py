@@ -2,7 +2,7 @@
 
 Every order up to the default fits the same neighbourhoods, and the one whose
 maps best predict each sample's successor with the sample left out is kept
-(:func:`lyapest.sample.choose_order`). On clean Lorenz data the cubic default
+(:func:`lyapest.map_choices.choose_order`). On clean Lorenz data the cubic default
 predicts best and is kept; with 0.5 % measurement noise the quadratic and
 cubic terms fit the noise, the linear maps predict better, and lambda_1 goes
 from 10.3 (default, +1040 %) to 0.48 (-47 %): far less wrong, still low, and
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from lyapest import LocalLinearMaps, SampleLyapunov, TrajectoryDataset, record, systems
-from lyapest.sample import ORDER_ERROR_FLOOR, ORDER_MARGIN, choose_order
+from lyapest.map_choices import ORDER_ERROR_FLOOR, ORDER_MARGIN, choose_order
 from tests.conftest import LORENZ_LAMBDA1, fit_global
 
 

@@ -17,7 +17,7 @@ from lyapest import (
     systems,
     windowed_spectra,
 )
-from lyapest.sample import auto_order
+from lyapest.map_choices import auto_order
 
 LORENZ_REF = np.array([0.9056, 0.0, -14.5723])
 HENON_REF = np.array([0.41922, -1.62319])

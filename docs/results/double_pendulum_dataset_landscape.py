@@ -25,7 +25,7 @@ import rl.tasks
 from lyapest.compare import Coverage
 from lyapest.datasets import load_builtin
 from lyapest.local_maps import LocalLinearMaps
-from lyapest.sample import auto_order
+from lyapest.map_choices import auto_order
 from rl.algorithms import one_thread
 from rl.landscape_cache import grid_box
 

@@ -37,7 +37,8 @@ from lyapest.grid import _as_system, data_grid, data_reference_state, default_ho
 from lyapest.landscape import Landscape, compute_landscape, pairwise_landscapes
 from lyapest.landscape_result import jsonable
 from lyapest.local_maps import default_n_neighbors, n_coefficients
-from lyapest.sample import SampleLyapunov, auto_order
+from lyapest.map_choices import auto_order
+from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import suple
 from lyapest.systems.base import System
 
