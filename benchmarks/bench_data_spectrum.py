@@ -54,7 +54,7 @@ from scipy.stats import spearmanr
 
 from lyapest import SampleLyapunov, TrajectoryDataset, model_spectrum, neighbours
 from lyapest.datasets import BUILTIN, load_builtin
-from lyapest.landscape import reference_state, resolve_grid
+from lyapest.landscape import compute_landscape, data_landscape, reference_state, resolve_grid
 from lyapest.local_maps import KERNELS, LocalFit, LocalLinearMaps
 from lyapest.lstsq import polynomial_features
 from lyapest.neighbours import to_box
@@ -379,6 +379,18 @@ def report_accuracy() -> None:
         print("  ".join(row), flush=True)
 
 
+def full_landscapes(ds: TrajectoryDataset, system) -> None:
+    """Section 2 in full: the 31^4 landscape from the data (blend) and from the model."""
+    print(f"   in full ({load()}):")
+    t_data, data = timed(lambda: data_landscape(ds, LANDSCAPE_POINTS, HORIZON, system=system))
+    t_model, model = timed(lambda: compute_landscape(system, LANDSCAPE_POINTS, HORIZON))
+    rho = spearmanr(suple(data.spectra).ravel(), suple(model.spectra).ravel()).statistic
+    print(f"data (blend, fit + every polynomial it uses + spectra) {t_data / 60:6.2f} min")
+    print(f"model                                                  {t_model / 60:6.2f} min")
+    print(f"data / model {t_data / t_model:.2f} (target <= 2; data under 5 min); ", end="")
+    print(f"SuPLE Spearman data vs model over the grid {rho:.4f}")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--states", type=int, default=1000, help="states for sections 1-2")
@@ -387,6 +399,11 @@ def main(argv=None):
     parser.add_argument("--tree-states", type=int, default=600, help="states, section 5")
     parser.add_argument(
         "--reports", action="store_true", help="section 6: every compare report (minutes)"
+    )
+    parser.add_argument(
+        "--full-landscape",
+        action="store_true",
+        help="section 2 in full: the 31^4 landscapes from data and model (minutes)",
     )
     parser.add_argument("--clock", choices=tuple(CLOCK), default="cpu")
     args = parser.parse_args(argv)
@@ -449,6 +466,8 @@ def main(argv=None):
     print(f"   (the blend's: its spectra + every polynomial fitted, {t_all_polys:.1f} s, a bound)")
     print(f"data / model: local fit {t_local / t_model:.2f}, blend ", end="")
     print(f"{t_land_blend / (t_model * total / n):.2f}   (issue target <= 2)")
+    if args.full_landscape:
+        full_landscapes(ds, system)
 
     # -- 3. online refit ------------------------------------------------------------------
     online = ONLINE_POINTS**4

@@ -108,19 +108,31 @@ class BlendedMaps:
         self.maps = maps
         self.n_blend = int(n_blend)
         self._dataset = dataset
-        self.sample_index_, self._z, self._search = maps.fitted_samples()
+        self.sample_index_, z, self._search = maps.fitted_samples()
         rows = self.sample_index_
         n, p = maps.state_dim_, maps.n_coefficients_
-        self._states = dataset.states[rows]
+        source, multiplicity = monomial_derivatives(maps.n_features_, maps.order, n)
+        # The slopes dP/dv_c are polynomials of one degree less: the first
+        # n_lower monomials (psi is ordered by degree).
+        self._n_lower = int(source.max()) + 1 if maps.order > 1 else 1
+        # slope_map[g, c, f]: the coefficient f's share in the slope's monomial g.
+        self._slope_map = np.zeros((self._n_lower, n, p))
+        for c in range(n):
+            np.add.at(self._slope_map[:, c, :], (source[c], np.arange(p)), multiplicity[c])
+        self._dataset = dataset
         self._actions = dataset.actions[rows]
+        self._states = dataset.states[rows]
         self._fitted = np.zeros(rows.size, dtype=bool)
+        # Per fitted sample: the polynomial giving the successor itself (the
+        # sample's state in its constant), the Jacobian's polynomial in the query's
+        # offset (scaled to state units), and what the blend gathers besides, packed
+        # so that one gather per step reads them: z, 1/h, residual, radius, degenerate.
         self._poly = np.empty((rows.size, p, n))
-        self._inv_h = np.empty(rows.size)
-        self._degenerate = np.empty(rows.size, dtype=bool)
-        self._relative_residual = np.empty(rows.size)
-        self._radius = np.empty(rows.size)
+        self._slope_poly = np.empty((rows.size, self._n_lower, n * n))
+        self._z_dim = z.shape[1]
+        self._packed = np.empty((rows.size, self._z_dim + 4))
+        self._packed[:, : self._z_dim] = z
         self._along = None
-        self._source, self._multiplicity = monomial_derivatives(maps.n_features_, maps.order, n)
 
     @property
     def n_fitted_(self) -> int:
@@ -140,19 +152,29 @@ class BlendedMaps:
 
     def _store(self, rows, fit, poly, at) -> None:
         """Keep the fits ``fit`` (rows ``at`` of it) and polynomials as those of ``rows``."""
-        self._poly[rows] = poly[at] if at is not None else poly
         pick = (lambda a: a[at]) if at is not None else (lambda a: a)
-        self._inv_h[rows] = 1.0 / np.maximum(pick(fit.radius), np.finfo(float).tiny)
-        self._degenerate[rows] = pick(fit.degenerate)
-        self._relative_residual[rows] = pick(fit.relative_residual)
-        self._radius[rows] = pick(fit.radius)
+        poly = pick(poly)
+        n = self.maps.state_dim_
+        inv_h = 1.0 / np.maximum(pick(fit.radius), np.finfo(float).tiny)
+        successor = poly.copy()
+        successor[:, 0, :] += self._states[rows]
+        self._poly[rows] = successor
+        # d s'_i / d s_c = (dP_i / dv_c) / (h scale_c), as a polynomial in v.
+        slopes = np.einsum("gcf,bfi->bgic", self._slope_map, poly)
+        slopes *= inv_h[:, None, None, None] / self.maps.scale_[:n]
+        self._slope_poly[rows] = slopes.reshape(len(rows), self._n_lower, n * n)
+        d = self._z_dim
+        self._packed[rows, d] = inv_h
+        self._packed[rows, d + 1] = pick(fit.relative_residual)
+        self._packed[rows, d + 2] = pick(fit.radius)
+        self._packed[rows, d + 3] = pick(fit.degenerate)
         self._fitted[rows] = True
 
     def _fit_missing(self, rows: np.ndarray) -> None:
         """Fit the polynomials of the samples in ``rows`` not fitted yet (Theiler window kept)."""
-        missing = np.unique(rows)
-        missing = missing[~self._fitted[missing]]
-        if missing.size:
+        unfitted = ~self._fitted[rows]
+        if unfitted.any():
+            missing = np.unique(rows[unfitted])
             fit, poly = self.maps.local_fit(
                 self._states[missing],
                 self._actions[missing],
@@ -162,17 +184,19 @@ class BlendedMaps:
             )
             self._store(missing, fit, poly, None)
 
+    _PER_FIT = ("_poly", "_slope_poly")  # rows set only once fitted
+
     def __getstate__(self):
         # Only the fitted polynomials travel (to a process pool's workers).
         state = self.__dict__.copy()
         kept = np.flatnonzero(self._fitted)
-        for name in ("_poly", "_inv_h", "_degenerate", "_relative_residual", "_radius"):
+        for name in self._PER_FIT:
             state[name] = (state[name][kept], state[name].shape)
         return state
 
     def __setstate__(self, state):
         kept = np.flatnonzero(state["_fitted"])
-        for name in ("_poly", "_inv_h", "_degenerate", "_relative_residual", "_radius"):
+        for name in BlendedMaps._PER_FIT:
             values, shape = state[name]
             full = np.empty(shape, dtype=values.dtype)
             full[kept] = values
@@ -250,7 +274,7 @@ class BlendedMaps:
         # fitted grows without bound and the iterated path overflows: there the
         # local fit at the query itself, which stays bounded, takes over.
         self._fit_missing(rows[:, :1])  # the nearest sample's radius decides
-        far = dist[:, 0] * self._inv_h[rows[:, 0]] > self.FAR_RADIUS
+        far = dist[:, 0] * self._packed[rows[:, 0], self._z_dim] > self.FAR_RADIUS
         if np.any(far):
             out = self._blend(x[~far], zq[~far], dist[~far], rows[~far])
             fit = self.maps.local_fit(x[far], u[far], report=False)
@@ -277,24 +301,20 @@ class BlendedMaps:
                 np.empty(0),
             )
         self._fit_missing(rows)
+        d = self._z_dim
+        # np.take: gathers rows about 1.5 times faster than fancy indexing.
+        packed = np.take(self._packed, rows, axis=0)  # (b, k, d + 4)
         # Offsets from each fitted sample to the query, wrapped on the torus.
-        delta = zq[:, None, :] - self._z[rows]
+        delta = zq[:, None, :] - packed[..., :d]
         periodic = box > 0
         delta[..., periodic] -= box[periodic] * np.round(delta[..., periodic] / box[periodic])
-        inv_h = self._inv_h[rows]
-        v = delta * inv_h[..., None]
-        # psi = [1, monomials(v)] and its derivatives in the state coordinates, stacked:
-        # the value and the slopes of every polynomial come from one batched product.
-        basis = np.empty((*rows.shape, 1 + n, self._source.shape[1]))
-        basis[..., 0, 0] = 1.0
-        basis[..., 0, 1:] = polynomial_features(v, maps.order)
-        basis[..., 1:, :] = np.take(basis[..., 0, :], self._source, axis=-1)
-        basis[..., 1:, :] *= self._multiplicity
-        out = basis @ self._poly[rows]  # (b, k, 1 + n, n)
-        values = self._states[rows] + out[:, :, 0, :]  # each map's successor
-        slopes = out[:, :, 1:, :].swapaxes(-1, -2) * (
-            inv_h[..., None, None] / maps.scale_[:n]
-        )  # (b, k, n, n): d s'_i / d s_c
+        psi = np.empty((*rows.shape, 1, self._poly.shape[1]))
+        psi[..., 0, 0] = 1.0
+        psi[..., 0, 1:] = polynomial_features(delta * packed[..., d, None], maps.order)
+        # Each map's successor (b, k, n) and Jacobian (b, k, n * n), from one product each.
+        values = (psi @ np.take(self._poly, rows, axis=0))[:, :, 0, :]
+        slopes = psi[..., : self._n_lower] @ np.take(self._slope_poly, rows, axis=0)
+        slopes = slopes.reshape(*rows.shape, n * n)
 
         # Inverse-square weights, relative to the nearest (no overflow at a sample).
         sq = np.maximum(dist**2, np.finfo(float).tiny)
@@ -307,11 +327,12 @@ class BlendedMaps:
         if np.any(maps.periods_ > 0):
             rel = wrap_periodic(rel, maps.periods_)
         prediction = values[:, 0] + np.einsum("bk,bki->bi", w, rel)
-        jacobian = np.einsum("bk,bkic->bic", w, slopes) + np.einsum("bki,bkc->bic", rel, dw)
+        # sum_j w_j dP_j/ds + sum_j (P_j - P_0) dw_j/ds, the first as one product per query.
+        jacobian = (w[:, None, :] @ slopes).reshape(-1, n, n) + rel.swapaxes(1, 2) @ dw
         return (
             wrap_periodic(prediction, maps.periods_) if np.any(maps.periods_ > 0) else prediction,
             jacobian,
-            self._degenerate[rows].any(axis=1),
-            np.einsum("bk,bk->b", w, self._relative_residual[rows]),
-            (dist + self._radius[rows]).max(axis=1),
+            packed[..., d + 3].any(axis=1),
+            np.einsum("bk,bk->b", w, packed[..., d + 1]),
+            (dist + packed[..., d + 2]).max(axis=1),
         )

@@ -2,19 +2,25 @@
 
 Used by :class:`lyapest.local_maps.LocalLinearMaps` for the neighbour search
 on periodic coordinates; :class:`GroupedSearch` searches within groups of
-samples (one per discrete action value).
+samples (one per discrete action value). The plain trees are pykdtree's
+(:class:`PlainTree`), whose k-nearest queries are about 1.5 times faster
+than cKDTree's with the same neighbours; cKDTree's periodic tree answers
+what the plain one cannot (:class:`GhostTree`).
 """
 
 from __future__ import annotations
 
+import functools
 from itertools import product
 
 import numpy as np
+from pykdtree.kdtree import KDTree
 from scipy.spatial import cKDTree
+from threadpoolctl import ThreadpoolController
 
 from lyapest.validation import check_real
 
-__all__ = ["GhostTree", "GroupedSearch", "kd_tree", "to_box"]
+__all__ = ["GhostTree", "GroupedSearch", "PlainTree", "kd_tree", "to_box", "z_order"]
 
 
 def kd_tree(points: np.ndarray, boxsize: np.ndarray | None = None) -> cKDTree:
@@ -38,6 +44,58 @@ def kd_tree(points: np.ndarray, boxsize: np.ndarray | None = None) -> cKDTree:
         Periods for a periodic tree, 0 where not periodic.
     """
     return cKDTree(points, boxsize=boxsize, balanced_tree=False)
+
+
+@functools.cache
+def _openmp():
+    """The OpenMP runtimes loaded (pykdtree's among them), for :attr:`PlainTree.THREADS`."""
+    return ThreadpoolController().select(user_api="openmp")
+
+
+class PlainTree:
+    """k nearest neighbours in a plain (non-periodic) KD-tree: pykdtree's.
+
+    On the double pendulum's ghost-padded samples (658 000 points in 5
+    coordinates) its 8-nearest queries take 6 µs each against cKDTree's 9-10
+    (``benchmarks/bench_data_spectrum.py``), the same neighbours at the same
+    distances.
+
+    Parameters
+    ----------
+    points : ndarray of shape (N, d)
+    """
+
+    #: Points per leaf; 8-32 time the same on the double pendulum's samples.
+    LEAF_SIZE = 16
+    #: OpenMP threads per query batch. One: lyapest scales out by processes
+    #: (landscape chunks through an executor, a worker per core), and a second
+    #: thread's spinning costs more CPU than it saves (1.7x the CPU seconds
+    #: for 0.7x the wall time on 2 cores). None: pykdtree's default, every core.
+    THREADS: int | None = 1
+
+    def __init__(self, points: np.ndarray) -> None:
+        self.data = np.ascontiguousarray(points, dtype=float)
+        self.n = len(self.data)
+        self._tree = KDTree(self.data, leafsize=self.LEAF_SIZE)
+
+    def query(self, zq, k: int, distance_upper_bound: float | None = None):
+        """Distances and indices of the k nearest points, shape (batch, k).
+
+        Beyond ``distance_upper_bound`` a neighbour is missing: distance
+        ``inf``, index :attr:`n` (as with cKDTree).
+        """
+        zq = np.ascontiguousarray(zq, dtype=float)
+        with _openmp().limit(limits=self.THREADS):
+            dist, idx = self._tree.query(zq, k=k, distance_upper_bound=distance_upper_bound)
+        return dist.reshape(len(zq), k), idx.astype(np.intp).reshape(len(zq), k)
+
+    def __getstate__(self):
+        # pykdtree's tree does not pickle; it is rebuilt from the points (0.1 s
+        # for 658 000), e.g. in a process pool's workers.
+        return {"data": self.data}
+
+    def __setstate__(self, state):
+        self.__init__(state["data"])
 
 
 class GhostTree:
@@ -86,7 +144,7 @@ class GhostTree:
                     keep &= z[:, dim] >= (1.0 - margin) * box[dim]
             points.append(z[keep] + offset)
             rows.append(np.flatnonzero(keep))
-        self.tree = kd_tree(np.vstack(points))
+        self.tree = PlainTree(np.vstack(points))
         self.rows = np.concatenate(rows)
         self.reach = margin * box[periodic].min()
         self.periodic_tree = periodic_tree
@@ -134,13 +192,16 @@ class GroupedSearch:
         periodic = bool(np.any(box > 0))
         self.tree = kd_tree(z, box if periodic else None)
         if group is None:
-            self._groups = [(None, GhostTree(z, box, self.tree) if periodic else self.tree)]
+            self._groups = [(None, GhostTree(z, box, self.tree) if periodic else PlainTree(z))]
         else:
             self._groups = []
             for g in range(int(group.max()) + 1 if n_groups is None else n_groups):
                 rows = np.flatnonzero(group == g)
-                tree = kd_tree(z[rows], box if periodic else None)
-                self._groups.append((rows, GhostTree(z[rows], box, tree) if periodic else tree))
+                if periodic:
+                    search = GhostTree(z[rows], box, kd_tree(z[rows], box))
+                else:
+                    search = PlainTree(z[rows])
+                self._groups.append((rows, search))
         self.min_group_size = min(len(z) if r is None else r.size for r, _ in self._groups)
 
     def query(self, zq, k: int, group=None):
@@ -165,14 +226,42 @@ class GroupedSearch:
             members = np.flatnonzero(group == g)
             if not members.size:
                 continue
-            # Queries cell by cell (unit cells of the scaled coordinates) walk the same
-            # branches of the tree one after another: about 1.4x faster than in random order.
-            members = members[np.lexsort(np.floor(zq[members]).T[::-1])]
+            # Queries close in space, one after another, walk the same branches of the tree.
+            members = members[np.argsort(z_order(zq[members]), kind="stable")]
             found = search.query(zq[members], k=k)
             dist[members] = found[0].reshape(members.size, k)
             local = found[1].reshape(members.size, k)
             idx[members] = local if rows is None else rows[local]
         return dist, idx
+
+
+def z_order(points: np.ndarray) -> np.ndarray:
+    """Each point's place on the Z-order (Morton) curve through its batch's bounding box.
+
+    Sorting a batch of queries by it puts queries close in space next to each
+    other at every scale: the double pendulum's 8-nearest queries cost 1.4
+    times less than in random order, and 1.15 times less than sorted by unit
+    cell.
+
+    Parameters
+    ----------
+    points : ndarray of shape (batch, d)
+
+    Returns
+    -------
+    ndarray of int64 of shape (batch,)
+        The bits of the ``d`` cell indices interleaved, most significant first.
+    """
+    d = points.shape[1]
+    bits = min(16, 62 // max(d, 1))
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    extent = np.where(hi > lo, hi - lo, 1.0)
+    cells = np.minimum(((points - lo) / extent * 2**bits).astype(np.int64), 2**bits - 1)
+    code = np.zeros(len(points), dtype=np.int64)
+    for bit in range(bits - 1, -1, -1):
+        for dim in range(d):
+            code = (code << 1) | ((cells[:, dim] >> bit) & 1)
+    return code
 
 
 def to_box(features: np.ndarray, scale: np.ndarray, box: np.ndarray) -> np.ndarray:
