@@ -41,6 +41,7 @@ Run:  PYTHONPATH=. .venv/bin/python benchmarks/bench_data_spectrum.py [--states 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import os
 import sys
@@ -243,10 +244,14 @@ def _median_split(points, boxsize=None):
 
 
 class _Session6GhostTree(neighbours.GhostTree):
-    """The ghost-padded tree as it was before session 7: margin 0.25, no distance bound."""
+    """The ghost-padded tree as it was before session 7: margin 0.25, no distance bound.
+
+    A cKDTree split at the median, as then (today's plain trees are pykdtree's).
+    """
 
     def __init__(self, z, box, periodic_tree, margin: float = 0.25) -> None:
         super().__init__(z, box, periodic_tree, margin)
+        self.tree = cKDTree(self.tree.data, balanced_tree=True)
 
     def query(self, zq, k: int):
         dist, idx = self.tree.query(zq, k=k)
@@ -272,39 +277,81 @@ def _tree_cases():
         yield f"{name[:27]}, {part.n_transitions} tr.", name, part
 
 
-def tree_settings(n: int) -> None:
-    """The blend's cost per state with the neighbour trees of session 6 and of today.
+class _Session12PlainTree(neighbours.PlainTree):
+    """The plain trees before session 13: cKDTree, split at the sliding midpoint."""
 
-    Today (:mod:`lyapest.neighbours`): trees split at the sliding midpoint
-    (:func:`~lyapest.neighbours.kd_tree`), a ghost margin of 0.45 of a period,
-    the padded tree's search bounded by its reach. Session 6: cKDTree's
-    default median split, margin 0.25, unbounded. Both fitted to the same
-    data, polynomials fitted by a first call, then the best of three calls
-    each, interleaved; states drawn from the 31^4 (31^2) grid, most of which
-    lies outside a rest-start recording.
+    def __init__(self, points) -> None:
+        self.data = np.ascontiguousarray(points, dtype=float)
+        self.n = len(self.data)
+        self._tree = neighbours.kd_tree(self.data)
+
+    def query(self, zq, k: int, distance_upper_bound: float | None = None):
+        bound = np.inf if distance_upper_bound is None else distance_upper_bound
+        dist, idx = self._tree.query(zq, k=k, distance_upper_bound=bound)
+        return dist.reshape(len(zq), k), idx.reshape(len(zq), k)
+
+
+def _unit_cell_order(points):
+    """Session 12's query order, unit cells of the scaled coordinates, as sort keys."""
+    keys = np.empty(len(points), dtype=np.int64)
+    keys[np.lexsort(np.floor(points).T[::-1])] = np.arange(len(points))
+    return keys
+
+
+@contextlib.contextmanager
+def _trees_of(session: str):
+    """The neighbour searches of session "6" or "12", or of "today"."""
+    patches = {
+        "6": {
+            "kd_tree": _median_split,
+            "GhostTree": _Session6GhostTree,
+            "z_order": _unit_cell_order,
+        },
+        "12": {"PlainTree": _Session12PlainTree, "z_order": _unit_cell_order},
+        "today": {},
+    }[session]
+    with contextlib.ExitStack() as stack:
+        for name, value in patches.items():
+            stack.enter_context(mock.patch.object(neighbours, name, value))
+        yield
+
+
+def tree_settings(n: int) -> None:
+    """The blend's cost per state with the neighbour trees of sessions 6 and 12 and of today.
+
+    Today (:mod:`lyapest.neighbours`): plain trees by pykdtree, queries in
+    Z-order; the periodic trees split at the sliding midpoint
+    (:func:`~lyapest.neighbours.kd_tree`), a ghost margin of 0.45 of a
+    period, the padded tree's search bounded by its reach. Session 12: the
+    same with cKDTree's plain trees and the queries sorted by unit cell.
+    Session 6: cKDTree's default median split, margin 0.25, unbounded. All
+    fitted to the same data, polynomials fitted by a first call, then the
+    best of three calls each, interleaved; states drawn from the 31^4 (31^2)
+    grid, most of which lies outside a rest-start recording. The neighbours,
+    and so the spectra, are the same; the counts of equal spectra say where
+    rounding differs.
     """
-    print(f"{'dataset':40s} coords  session 6     today  speed-up  states equal")
+    print(f"{'dataset':40s} coords  session 6  session 12    today  6->today  12->today  equal")
     params = {"horizon": HORIZON, "on_degenerate": "ignore", "predictor": "blend"}
     for label, name, ds in _tree_cases():
         states = grid_sample(BUILTIN[name].recipe.make_system(), LANDSCAPE_POINTS, n, seed=0)
-        today = SampleLyapunov(**params).fit(ds)
-        with (
-            mock.patch.object(neighbours, "kd_tree", _median_split),
-            mock.patch.object(neighbours, "GhostTree", _Session6GhostTree),
-        ):
-            before = SampleLyapunov(**params).fit(ds)
-        spectra = [est.spectrum(states) for est in (before, today)]
+        ests, spectra = {}, {}
+        for key in ("6", "12", "today"):
+            with _trees_of(key):
+                ests[key] = SampleLyapunov(**params).fit(ds)
+                spectra[key] = ests[key].spectrum(states)  # fits the polynomials used
         # Far outside the data the iterated predictor diverges and amplifies the
         # rounding of a different neighbour order: count the states that differ.
-        same = np.isclose(suple(spectra[0]), suple(spectra[1]), rtol=1e-9, atol=1e-9)
-        times = {"before": [], "today": []}
+        same = np.isclose(suple(spectra["6"]), suple(spectra["today"]), rtol=1e-9, atol=1e-9)
+        times = {key: [] for key in ests}
         for _ in range(3):
-            for key, est in (("before", before), ("today", today)):
-                times[key].append(timed(partial(est.spectrum, states))[0])
-        t_before, t_today = (1e6 * min(times[k]) / n for k in ("before", "today"))
+            for key, est in ests.items():
+                with _trees_of(key):
+                    times[key].append(timed(partial(est.spectrum, states))[0])
+        t6, t12, t = (1e6 * min(times[k]) / n for k in ("6", "12", "today"))
         print(
-            f"{label:40s} {today.maps_.scale_.size:6d} {t_before:7.0f} us {t_today:7.0f} us "
-            f"{t_before / t_today:8.2f}x  {same.sum():4d} of {n}"
+            f"{label:40s} {ests['today'].maps_.scale_.size:6d} {t6:7.0f} us {t12:8.0f} us "
+            f"{t:6.0f} us {t6 / t:8.2f}x {t12 / t:9.2f}x  {same.sum():4d} of {n}"
         )
 
 
@@ -412,7 +459,8 @@ def main(argv=None):
     print(f"lyapest on Python {sys.version.split()[0]}, numpy {np.__version__}, ", end="")
     print(f"{os.cpu_count()} CPUs; {load()}")
     print(
-        f"times: {args.clock} seconds of this process (one core: numpy and cKDTree unthreaded)\n"
+        f"times: {args.clock} seconds of this process (one core: numpy unthreaded, pykdtree "
+        "at PlainTree.THREADS = 1)\n"
     )
 
     name = "double_pendulum-random"

@@ -28,7 +28,12 @@ For every system of :mod:`lyapest.systems.zoo` and every cell of
 
 Prints a per-system table and the aggregates (median |relative error| of
 lambda_1, how many within 10 % and 25 %, how many reported as 0 / no chaos),
-and writes them to ``--out`` as JSON and Markdown.
+and writes them to ``--out`` as JSON and Markdown. Beside the reference,
+every row has the recorded orbit's own lambda_1 (``orbit``: the model's exact
+Jacobians at the series' clean states, :func:`orbit_exponent`), the best an
+estimator from this record can do; the aggregates count the estimates within
+10 % of it too, separating the estimator's error from the record's
+finite-time fluctuation.
 
 Run (default cell: 100 points per period, N = 2·10^4, no noise, full + scalar + nolds):
 
@@ -60,6 +65,7 @@ from lyapest import (
     systems,
 )
 from lyapest.embedding import mean_period
+from lyapest.spectrum import accumulate_log_stretch, to_rate
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_sample import nolds_version, run_nolds  # noqa: E402  (sibling script)
@@ -118,22 +124,61 @@ def load_references(names, recompute: bool, workers: int) -> dict:
 
 
 # -- one cell -----------------------------------------------------------------------------
-def make_series(name: str, ref: dict, rate: float, n: int, noise: float, seed: int = 0):
-    """Series of ``n + 1`` states (a dataset of ``n`` transitions) and its time step."""
+def series_system(name: str, ref: dict, rate: float):
+    """The zoo system as sampled: ``dt = mean period / rate`` for a flow (RK4 substeps
+    of at most the system's own step), every iteration for a map."""
     base = zoo.get(name)
-    if base.is_flow:
-        dt = ref["mean_period"] / rate
-        s = zoo.get(name, dt=dt, substeps=max(1, math.ceil(dt / base.dt - 1e-9)))
-    else:
-        dt, s = 1.0, base
-    start = attractor_orbit(base, 1)[-1]
+    if not base.is_flow:
+        return base
+    dt = ref["mean_period"] / rate
+    return zoo.get(name, dt=dt, substeps=max(1, math.ceil(dt / base.dt - 1e-9)))
+
+
+def clean_series(name: str, ref: dict, rate: float, n: int) -> np.ndarray:
+    """``n + 1`` states of the sampled system's orbit, after a transient."""
+    s = series_system(name, ref, rate)
+    start = attractor_orbit(zoo.get(name), 1)[-1]
     transient = max(1, int(round(20 * rate))) if s.is_flow else 1000
     with np.errstate(all="ignore"):
-        x = s.wrap(s.rollout(start, n_steps=transient + n)[transient:])
+        return s.wrap(s.rollout(start, n_steps=transient + n)[transient:])
+
+
+def make_series(
+    name: str, ref: dict, rate: float, n: int, noise: float, seed: int = 0, clean=None
+):
+    """Series of ``n + 1`` states (a dataset of ``n`` transitions) and its time step.
+
+    ``clean``: the clean series when already made (:func:`clean_series`).
+    """
+    s = series_system(name, ref, rate)
+    x = clean_series(name, ref, rate, n) if clean is None else clean
     if noise:
         x = x + noise * x.std(0) * np.random.default_rng(seed).standard_normal(x.shape)
         x = s.wrap(x)
-    return x, dt, s.periods
+    return x, s.dt, s.periods
+
+
+def orbit_exponent(system, x: np.ndarray) -> float:
+    """lambda_1 of a recorded orbit itself: the model's exact Jacobians at its states.
+
+    What an estimator from this record can reach at best, accumulated as
+    :meth:`lyapest.SampleLyapunov.global_spectrum` accumulates its local maps
+    (from the identity, over every transition). Over 2·10^4 samples (200 mean
+    periods at rate 100) it differs from the long-run reference by the
+    orbit's finite-time fluctuation: Sprott C +11.1 %, four other stretches
+    of the same length -1.1 to +3.3 %.
+
+    Parameters
+    ----------
+    system : System
+        As sampled (:func:`series_system`).
+    x : ndarray of shape (N + 1, n)
+        The clean series (:func:`clean_series`).
+    """
+    with np.errstate(all="ignore"):
+        jac = system.step_with_tangent(x[:-1])[1]
+    acc = accumulate_log_stretch(jac[j][None] for j in range(len(jac)))
+    return float(to_rate(acc.total, acc.n_steps, system.dt)[0, 0])
 
 
 def run_cell(task: dict) -> dict:
@@ -149,11 +194,14 @@ def _run_cell(task: dict) -> dict:
     from threadpoolctl import threadpool_limits
 
     name, ref = task["name"], task["ref"]
-    x, dt, periods = make_series(name, ref, task["rate"], task["n"], task["noise"])
+    clean = clean_series(name, ref, task["rate"], task["n"])
+    x, dt, periods = make_series(name, ref, task["rate"], task["n"], task["noise"], clean=clean)
     out = {k: task[k] for k in ("name", "rate", "n", "noise")}
     out["dt"] = dt
     with threadpool_limits(1), warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
+        system = series_system(name, ref, task["rate"])
+        out["orbit"] = {"lambda1": orbit_exponent(system, clean)}
         if "full" in task["estimators"]:
             t0 = time.perf_counter()
             ds = TrajectoryDataset(x, dt=dt, periods=periods)
@@ -244,16 +292,20 @@ def summarize(rows: list[dict], refs: dict) -> dict:
     zeros: dict[tuple, int] = {}
     trusted: dict[tuple, list[bool]] = {}  # the verdict said "reliable"
     no_chaos: dict[tuple, list[bool]] = {}
+    of_orbit: dict[tuple, list[float]] = {}  # errors against the orbit's own lambda_1
     for row in rows:
         kind = "flow" if zoo.get(row["name"]).is_flow else "map"
         lam_ref = refs[row["name"]]["exponents"][0]
         if "error" in row:
             print(f"{row['name']}: {row['error']}")
-        for est in ESTIMATORS:
+        for est in ("orbit", *ESTIMATORS):
             if est not in row:
                 continue
             key = (row["rate"], row["n"], row["noise"], kind, est)
             groups.setdefault(key, []).append(relative_error(row[est]["lambda1"], lam_ref))
+            if est != "orbit" and "orbit" in row:
+                lam_orbit = row["orbit"]["lambda1"]
+                of_orbit.setdefault(key, []).append(relative_error(row[est]["lambda1"], lam_orbit))
             zeros[key] = zeros.get(key, 0) + int(row[est]["lambda1"] == 0.0)
             verdict = row[est].get("verdict", "")
             trusted.setdefault(key, []).append(verdict == "reliable")
@@ -263,8 +315,13 @@ def summarize(rows: list[dict], refs: dict) -> dict:
         a = np.abs(np.array(errs))
         a = np.where(np.isnan(a), np.inf, a)  # unmeasured (NaN): as far off as can be
         rate, n, noise, kind, est = key
-        # nolds gives no verdict.
-        verdict = {} if est == "nolds" else verdict_counts(a, no_chaos[key], trusted[key])
+        # nolds gives no verdict, nor does the orbit (the model along the record).
+        verdict = (
+            {} if est in ("nolds", "orbit") else verdict_counts(a, no_chaos[key], trusted[key])
+        )
+        if key in of_orbit and len(of_orbit[key]) == a.size:
+            b = np.abs(np.array(of_orbit[key]))
+            verdict["within_10_of_orbit"] = int((b <= 0.10).sum())
         out.append(
             {
                 "rate": rate,
@@ -290,8 +347,9 @@ def markdown(rows: list[dict], refs: dict, aggregates: list[dict]) -> str:
         lines += [
             f"### rate {rate} points per mean period, N = {n}, noise {100 * noise:g} %",
             "",
-            "| system | kind | λ1 model | λ1·T | full | err | scalar | err | nolds | err |",
-            "|---|---|---|---|---|---|---|---|---|---|",
+            "| system | kind | λ1 model | λ1·T | orbit | err | full | err | scalar | err "
+            "| nolds | err |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in sorted(
             (r for r in rows if (r["rate"], r["n"], r["noise"]) == (rate, n, noise)),
@@ -301,7 +359,7 @@ def markdown(rows: list[dict], refs: dict, aggregates: list[dict]) -> str:
             lam = ref["exponents"][0]
             kind = "flow" if zoo.get(r["name"]).is_flow else "map"
             cols = [r["name"], kind, f"{lam:.4f}", f"{lam * ref['mean_period']:.3f}"]
-            for est in ("full", "scalar", "nolds"):
+            for est in ("orbit", "full", "scalar", "nolds"):
                 if est in r:
                     v = r[est]["lambda1"]
                     mark = (
@@ -314,8 +372,8 @@ def markdown(rows: list[dict], refs: dict, aggregates: list[dict]) -> str:
         lines.append("")
     lines += [
         "| cell | kind | estimator | systems | median abs error | within 10 % | within 25 % "
-        "| reported 0 | bad caught | good flagged |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| reported 0 | bad caught | good flagged | within 10 % of its orbit |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for a in aggregates:
         caught = f"{a['bad_caught']} of {a['bad']}" if "bad" in a else "-"
@@ -323,7 +381,8 @@ def markdown(rows: list[dict], refs: dict, aggregates: list[dict]) -> str:
         lines.append(
             f"| {a['rate']}/T, N={a['n']}, noise {100 * a['noise']:g}% | {a['kind']} | "
             f"{a['estimator']} | {a['systems']} | {100 * a['median_abs_error']:.1f}% | "
-            f"{a['within_10']} | {a['within_25']} | {a['reported_zero']} | {caught} | {flagged} |"
+            f"{a['within_10']} | {a['within_25']} | {a['reported_zero']} | {caught} | {flagged} "
+            f"| {a.get('within_10_of_orbit', '-')} |"
         )
     return "\n".join(lines) + "\n"
 
