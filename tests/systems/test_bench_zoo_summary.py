@@ -94,3 +94,41 @@ def test_references_cover_the_zoo_and_its_weakly_chaotic_flow(bench_zoo):
     assert list(weak) == ["hindmarsh_rose"]
     lam, err = refs["hindmarsh_rose"]["exponents"][0], refs["hindmarsh_rose"]["stderr"][0]
     assert lam > 5 * err  # chaotic beyond doubt, not a slowly converging zero
+
+
+def test_orbit_exponent_of_the_cat_map_is_its_power_iteration(bench_zoo):
+    # A linear torus map: every state's Jacobian is the same matrix J, so the
+    # record's lambda_1, accumulated from the identity frame, is the power
+    # iteration's (1/N) log ||J^N e_1||: log((3 + sqrt 5) / 2) up to an O(1/N)
+    # term from the starting frame.
+    import json
+
+    import numpy as np
+
+    refs = json.loads(bench_zoo.REFERENCES.read_text())
+    system = bench_zoo.series_system("cat", refs["cat"], 1.0)
+    x = bench_zoo.clean_series("cat", refs["cat"], 1.0, 500)
+    assert x.shape == (501, 2)
+    jac = system.step_with_tangent(x[:1])[1][0]
+    v, log_growth = np.array([1.0, 0.0]), 0.0
+    for _ in range(500):
+        v = jac @ v
+        log_growth += np.log(np.linalg.norm(v))
+        v /= np.linalg.norm(v)
+    lam = bench_zoo.orbit_exponent(system, x)
+    assert lam == pytest.approx(log_growth / 500, rel=1e-12)
+    assert lam == pytest.approx(np.log((3 + np.sqrt(5)) / 2), abs=1 / 500)
+
+
+def test_summary_counts_estimates_within_ten_percent_of_their_orbit(bench_zoo):
+    refs = {n: {"exponents": [1.0]} for n in ("lorenz84", "chen", "chua")}
+    rows = [
+        _row("lorenz84", 1.15, "reliable") | {"orbit": {"lambda1": 1.14}},  # the record's
+        _row("chen", 1.05, "reliable") | {"orbit": {"lambda1": 1.30}},  # lucky: off its orbit
+        _row("chua", 1.00, "reliable") | {"orbit": {"lambda1": 1.00}},
+    ]
+    by_estimator = {a["estimator"]: a for a in bench_zoo.summarize(rows, refs)["aggregates"]}
+    assert by_estimator["full"]["within_10"] == 2  # chen, chua against the reference
+    assert by_estimator["full"]["within_10_of_orbit"] == 2  # lorenz84, chua against the orbit
+    assert by_estimator["orbit"]["within_10"] == 1  # only chua's record is within 10 %
+    assert "bad" not in by_estimator["orbit"]  # the model along the record has no verdict
