@@ -46,6 +46,7 @@ __all__ = [
     "resolve_vary",
     "resolve_at",
     "grid_states",
+    "grid_states_at",
     "reference_state",
     "default_horizon",
     "data_reference_state",
@@ -489,9 +490,22 @@ def grid_states(base_state, dims, axes, lo: int, hi: int) -> np.ndarray:
     lo, hi : int
         Flat indices of the first state and one past the last.
     """
+    return grid_states_at(base_state, dims, axes, np.arange(lo, hi))
+
+
+def grid_states_at(base_state, dims, axes, flat: np.ndarray) -> np.ndarray:
+    """The grid states of any flat (C-order) node indices, shape (len(flat), n).
+
+    Parameters
+    ----------
+    base_state, dims, axes
+        As for :func:`grid_states`.
+    flat : ndarray of int, shape (m,)
+        Flat indices into the grid of shape ``[len(a) for a in axes]``.
+    """
     shape = tuple(len(a) for a in axes)
-    index = np.unravel_index(np.arange(lo, hi), shape)
-    states = np.repeat(np.asarray(base_state, dtype=float)[None, :], hi - lo, axis=0)
+    index = np.unravel_index(flat, shape)
+    states = np.repeat(np.asarray(base_state, dtype=float)[None, :], len(flat), axis=0)
     for d, axis, i in zip(dims, axes, index, strict=True):
         states[:, d] = axis[i]
     return states

@@ -66,6 +66,7 @@ __all__ = [
     "dataset_digest",
     "default_cache_dir",
     "grid_box",
+    "grid_request",
     "landscape_key",
 ]
 
@@ -155,12 +156,16 @@ class PeriodicGridInterpolator:
         -------
         ndarray of shape (batch,)
         """
+        return self._rgi(self._points(states))
+
+    def _points(self, states: np.ndarray) -> np.ndarray:
+        """The varied coordinates of ``states``, wrapped into the grid and clipped to it."""
         pts = np.array(states[:, self.dims], dtype=float)
         p = self._periodic
         pts[:, p] = self._lo[p] + np.mod(pts[:, p] - self._lo[p], self._period[p])
         # The clip also absorbs the rounding of np.mod at the top of a period.
         np.clip(pts, self._lo, self._hi, out=pts)
-        return self._rgi(pts)
+        return pts
 
 
 def _system_parameters(system: System) -> dict:
@@ -264,7 +269,11 @@ class _GridRequest:
         )
 
 
-def _resolve(system: System, grid, vary: Sequence[str] | None) -> _GridRequest:
+def grid_request(system: System, grid, vary: Sequence[str] | None = None) -> _GridRequest:
+    """The varied coordinates of a reward grid, their axes and the fixed coordinates' values.
+
+    ``vary`` defaults to every coordinate but the system's invariant ones.
+    """
     if vary is None:
         skip = system.facts.invariant_coordinates
         vary = tuple(name for name in system.state_names if name not in skip)
@@ -332,7 +341,7 @@ def cached_model_landscape(
     -------
     Landscape
     """
-    request = _resolve(system, grid, vary)
+    request = grid_request(system, grid, vary)
 
     def compute() -> Landscape:
         return request.landscape(system, horizon, executor=executor, progress=progress)
@@ -403,7 +412,7 @@ def cached_dataset_landscape(
         If the dataset's ``dt``, dimensions or periods do not match the system.
     """
     check_matches(system, dataset, purpose="the reward")
-    request = _resolve(system, grid, vary)
+    request = grid_request(system, grid, vary)
     source = {"kind": "dataset", "dataset": dataset_digest(dataset)}
     if estimator is None:
         params = sample_estimator_params(estimator_params, horizon)

@@ -20,7 +20,7 @@ from typing import ClassVar
 import numpy as np
 
 from lyapest.conventions import seconds_to_steps
-from lyapest.dataset import TrajectoryDataset
+from lyapest.dataset import TrajectoryDataset, check_matches
 from lyapest.datasets import resolve_dataset
 from lyapest.estimator import ModelEstimator, SpectrumEstimator
 from lyapest.sample import SampleLyapunov
@@ -33,8 +33,10 @@ from rl.landscape_cache import (
     cached_dataset_landscape,
     cached_model_landscape,
     grid_box,
+    grid_request,
     sample_estimator_params,
 )
+from rl.lazy_landscape import LazyGridInterpolator
 from rl.rewards import LYAPUNOV_REWARDS, Reward
 from rl.trust_rewards import check_trust, goal_node, grid_coverage_ratio, trust_transform
 
@@ -274,6 +276,52 @@ class LandscapeReward(Reward):
         return reward
 
     @classmethod
+    def lazy_from_dataset(
+        cls,
+        system: System,
+        dataset: TrajectoryDataset,
+        kind: str = "suple",
+        *,
+        horizon_seconds: float | None = None,
+        grid: str | int | Mapping | None = None,
+        estimator_params: Mapping | None = None,
+        base: float | None = None,
+    ) -> LandscapeReward:
+        """:meth:`from_dataset` with the landscape's nodes computed when first read.
+
+        The same reward, value for value (linear interpolation, no trust
+        option), at the cost of the nodes a lookup reads
+        (:class:`rl.lazy_landscape.LazyGridInterpolator`): what the online
+        reward builds at every refit. Nothing is cached on disk.
+
+        Parameters
+        ----------
+        system, dataset, kind, horizon_seconds, grid, estimator_params, base
+            As for :meth:`from_dataset`.
+
+        Returns
+        -------
+        LandscapeReward
+        """
+        _check_kind(kind)
+        check_matches(system, dataset, purpose="the reward")
+        horizon = _horizon_steps(system, horizon_seconds)
+        grid = tasks.grids(system)[0] if grid is None else grid
+        request = grid_request(system, grid)
+        estimator = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
+        estimator.fit(dataset)
+        field = suple if kind == "suple" else max_le
+        unit = _unit(base)
+
+        def node_values(states):
+            return field(estimator.spectrum(states, None, horizon)) * unit
+
+        interp = LazyGridInterpolator(
+            request.axes, request.dims, system.periods, request.base_state, node_values
+        )
+        return cls(system, kind, interp, horizon, grid, "dataset", estimator, base)
+
+    @classmethod
     def _from_landscape(
         cls,
         system,
@@ -391,6 +439,12 @@ class OnlineLandscapeReward(Reward):
     trust : {"none", "cap", "shrink", "zero_outside", "optimistic"}, default="none"
         What each refit's landscape pays outside the coverage of the
         transitions so far (:mod:`rl.trust_rewards`).
+    lazy : bool, default=True
+        Compute a refit's grid nodes when a lookup first reads them
+        (:meth:`LandscapeReward.lazy_from_dataset`: the same rewards, at the
+        cost of the nodes read) rather than the whole grid at the refit. Only
+        with linear interpolation and ``trust="none"``; a trust option needs
+        the whole grid (its covered maximum), so it always builds it.
 
     Attributes
     ----------
@@ -429,9 +483,11 @@ class OnlineLandscapeReward(Reward):
         method: str = "linear",
         base: float | None = None,
         trust: str = "none",
+        lazy: bool = True,
     ) -> None:
         super().__init__(system)
         self.trust = check_trust(trust)
+        self.lazy = bool(lazy)
         self.kind = _check_kind(kind)
         self.base = base
         self.horizon = _horizon_steps(system, horizon_seconds)
@@ -467,21 +523,32 @@ class OnlineLandscapeReward(Reward):
         ValueError
             If the dataset does not match the system's layout or control step.
         """
-        # Every refit sees new data, so its landscape would never be read again:
-        # build it in a throw-away cache rather than leaving one file per refit.
-        with tempfile.TemporaryDirectory(prefix="lyapest-online-") as tmp:
-            self.current = LandscapeReward.from_dataset(
+        if self.lazy and self.trust == "none" and self.method == "linear":
+            self.current = LandscapeReward.lazy_from_dataset(
                 self.system,
                 dataset,
                 self.kind,
                 horizon_seconds=self.horizon_seconds,
                 grid=self.grid,
                 estimator_params=self.estimator_params,
-                method=self.method,
-                cache_dir=tmp,
                 base=self.base,
-                trust=self.trust,
             )
+        else:
+            # Every refit sees new data, so its landscape would never be read again:
+            # build it in a throw-away cache rather than leaving one file per refit.
+            with tempfile.TemporaryDirectory(prefix="lyapest-online-") as tmp:
+                self.current = LandscapeReward.from_dataset(
+                    self.system,
+                    dataset,
+                    self.kind,
+                    horizon_seconds=self.horizon_seconds,
+                    grid=self.grid,
+                    estimator_params=self.estimator_params,
+                    method=self.method,
+                    cache_dir=tmp,
+                    base=self.base,
+                    trust=self.trust,
+                )
         self.n_fits += 1
         self.n_transitions = dataset.n_transitions
 
@@ -494,7 +561,7 @@ class OnlineLandscapeReward(Reward):
         return (
             f"OnlineLandscapeReward(system={self.system.name!r}, kind={self.kind!r}, "
             f"horizon_seconds={self.horizon_seconds:g}, grid={self.grid!r}, "
-            f"trust={self.trust!r}, n_fits={self.n_fits})"
+            f"trust={self.trust!r}, lazy={self.lazy!r}, n_fits={self.n_fits})"
         )
 
 

@@ -1,0 +1,128 @@
+"""A reward landscape whose grid nodes are computed the first time a lookup needs them.
+
+The online reward (:class:`rl.lyapunov_rewards.OnlineLandscapeReward`)
+rebuilds its landscape at every refit, and then reads it at the replay
+buffer's states (relabelling) and wherever the agent goes until the next
+refit. Most of the grid is never read: on the double pendulum's recording
+from rest, the cells holding its first 1000 transitions have 5 % of a 15⁴
+grid's nodes as corners, 16 % after 10⁴ and 47 % after 1.8·10⁵; and the
+nodes never read are the costliest, far from the data, where the predictor
+falls back on a local fit per state and step. :class:`LazyGridInterpolator`
+computes a node when a linear interpolation first needs it, and keeps it.
+
+Every node's value is a function of its own state alone (the estimators'
+spectra do not depend on which other states share their batch), so a lazy
+landscape reads exactly as the whole grid computed at once would
+(``tests/rl/test_lazy_landscape.py`` checks it bit for bit).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from itertools import product
+
+import numpy as np
+from scipy.interpolate import RegularGridInterpolator
+
+from lyapest.grid import grid_states_at
+from rl.landscape_cache import PeriodicGridInterpolator
+
+__all__ = ["LazyGridInterpolator"]
+
+
+class LazyGridInterpolator(PeriodicGridInterpolator):
+    """Linear interpolation on a periodic grid whose values are computed on first use.
+
+    Parameters
+    ----------
+    axes : sequence of ndarray, each of shape (n_k,)
+        Strictly increasing grid values of the varied coordinates.
+    dims : sequence of int, length d
+        State index of each axis.
+    periods : sequence of float or None, length n
+        Period of every state coordinate (``System.periods``).
+    base_state : ndarray of shape (n,)
+        Values of the coordinates not varied, at every node.
+    node_values : callable
+        ``node_values(states)``, states of shape (batch, n), returns the field
+        at those grid states, shape (batch,).
+    chunk_size : int, default=4096
+        Nodes computed per call of ``node_values``.
+
+    Attributes
+    ----------
+    n_computed : int
+        Nodes computed so far.
+    """
+
+    def __init__(
+        self,
+        axes,
+        dims,
+        periods,
+        base_state,
+        node_values: Callable[[np.ndarray], np.ndarray],
+        chunk_size: int = 4096,
+    ) -> None:
+        shape = tuple(np.asarray(a).size for a in axes)
+        super().__init__(axes, np.zeros(shape), dims, periods, method="linear")
+        self.base_state = np.asarray(base_state, dtype=float)
+        self.node_values = node_values
+        self.chunk_size = int(chunk_size)
+        self._values = np.zeros(shape)
+        self._known = np.zeros(shape, dtype=bool)
+
+    @property
+    def n_computed(self) -> int:
+        """Nodes computed so far."""
+        return int(self._known.sum())
+
+    def __call__(self, states: np.ndarray) -> np.ndarray:
+        """Interpolated values at a batch of states, computing the nodes they need first.
+
+        Parameters
+        ----------
+        states : ndarray of shape (batch, n)
+
+        Returns
+        -------
+        ndarray of shape (batch,)
+        """
+        pts = self._points(states)
+        missing = self._corners(pts)
+        missing = missing[~self._known.flat[missing]]
+        if missing.size:
+            for lo in range(0, missing.size, self.chunk_size):
+                nodes = missing[lo : lo + self.chunk_size]
+                states = grid_states_at(self.base_state, self.dims, self.axes, nodes)
+                self._values.flat[nodes] = self.node_values(states)
+            self._known.flat[missing] = True
+            self._rgi = RegularGridInterpolator(self.axes, self._values, method="linear")
+        return self._rgi(pts)
+
+    def _corners(self, pts: np.ndarray) -> np.ndarray:
+        """Flat indices of every node a linear interpolation at ``pts`` reads.
+
+        A point's cell starts at the last node below it (the first cell at
+        the lowest node); on a node itself both cells that share it are taken,
+        whichever one the interpolator picks.
+        """
+        low, on_node = [], []
+        for k, axis in enumerate(self.axes):
+            left = np.clip(np.searchsorted(axis, pts[:, k], side="left") - 1, 0, axis.size - 2)
+            right = np.clip(np.searchsorted(axis, pts[:, k], side="right") - 1, 0, axis.size - 2)
+            low.append(left)
+            on_node.append(right > left)
+        # Many points share a cell: expand each distinct one once.
+        cells = np.unique(np.column_stack(low + on_node), axis=0)
+        d = len(self.axes)
+        low, on_node = cells[:, :d], cells[:, d:].astype(bool)
+        shape = self._known.shape
+        corners = []
+        for offset in product((0, 1, 2), repeat=d):
+            offset = np.array(offset)
+            # Offset 2 (the next cell's far node) only along axes the point sits on a node of.
+            use = np.all((offset < 2) | on_node, axis=1)
+            if use.any():
+                corners.append(np.ravel_multi_index((low[use] + offset).T, shape))
+        return np.unique(np.concatenate(corners))
