@@ -78,16 +78,7 @@ class LazyGridInterpolator(PeriodicGridInterpolator):
         return int(self._known.sum())
 
     def __call__(self, states: np.ndarray) -> np.ndarray:
-        """Interpolated values at a batch of states, computing the nodes they need first.
-
-        Parameters
-        ----------
-        states : ndarray of shape (batch, n)
-
-        Returns
-        -------
-        ndarray of shape (batch,)
-        """
+        """Interpolated values at a batch of states (batch, n), computing the nodes read first."""
         pts = self._points(states)
         missing = self._corners(pts)
         missing = missing[~self._known.flat[missing]]

@@ -523,15 +523,15 @@ class OnlineLandscapeReward(Reward):
         ValueError
             If the dataset does not match the system's layout or control step.
         """
+        common = {
+            "horizon_seconds": self.horizon_seconds,
+            "grid": self.grid,
+            "estimator_params": self.estimator_params,
+            "base": self.base,
+        }
         if self.lazy and self.trust == "none" and self.method == "linear":
             self.current = LandscapeReward.lazy_from_dataset(
-                self.system,
-                dataset,
-                self.kind,
-                horizon_seconds=self.horizon_seconds,
-                grid=self.grid,
-                estimator_params=self.estimator_params,
-                base=self.base,
+                self.system, dataset, self.kind, **common
             )
         else:
             # Every refit sees new data, so its landscape would never be read again:
@@ -541,13 +541,10 @@ class OnlineLandscapeReward(Reward):
                     self.system,
                     dataset,
                     self.kind,
-                    horizon_seconds=self.horizon_seconds,
-                    grid=self.grid,
-                    estimator_params=self.estimator_params,
                     method=self.method,
                     cache_dir=tmp,
-                    base=self.base,
                     trust=self.trust,
+                    **common,
                 )
         self.n_fits += 1
         self.n_transitions = dataset.n_transitions
