@@ -10,10 +10,15 @@ nodes never read are the costliest, far from the data, where the predictor
 falls back on a local fit per state and step. :class:`LazyGridInterpolator`
 computes a node when a linear interpolation first needs it, and keeps it.
 
-Every node's value is a function of its own state alone (the estimators'
-spectra do not depend on which other states share their batch), so a lazy
-landscape reads exactly as the whole grid computed at once would
-(``tests/rl/test_lazy_landscape.py`` checks it bit for bit).
+Every node's value is a function of its own state alone, so a lazy landscape
+reads as the whole grid computed at once would, to rounding: the
+estimators' batched products sum in an order that depends on the batch, and
+a node computed in a smaller batch differs from the whole grid's by up to
+about 1e-15 relative (2.4e-15 nat/s measured on the double pendulum), and
+where the blend's polynomials are fitted in other batches too, the
+ill-conditioned fits far from the data amplify that to about 1e-8 relative.
+``tests/rl/test_lazy_landscape.py`` checks the lookups bit for bit with a
+node function of the state alone, and the data landscapes to those bounds.
 """
 
 from __future__ import annotations

@@ -289,8 +289,8 @@ class LandscapeReward(Reward):
     ) -> LandscapeReward:
         """:meth:`from_dataset` with the landscape's nodes computed when first read.
 
-        The same reward, value for value (linear interpolation, no trust
-        option), at the cost of the nodes a lookup reads
+        The same reward, value for value to rounding (linear interpolation, no
+        trust option), at the cost of the nodes a lookup reads
         (:class:`rl.lazy_landscape.LazyGridInterpolator`): what the online
         reward builds at every refit. Nothing is cached on disk.
 

@@ -6,6 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lyapest import record
+from lyapest.datasets import resolve_dataset
 from lyapest.grid import grid_states
 from rl import tasks
 from rl.landscape_cache import PeriodicGridInterpolator, grid_request
@@ -111,27 +112,46 @@ def test_any_pendulum_state_reads_as_the_whole_grid(theta, omega):
     np.testing.assert_array_equal(lazy(states), eager(states))
 
 
+# A node computed in a smaller batch differs from the whole grid's by the
+# rounding of the estimators' batched products (measured up to 2.4e-15 nat/s).
+ROUNDING = {"rtol": 1e-12, "atol": 1e-12}
+# On the double pendulum the blend's polynomials are fitted in other batches
+# too, and the ill-conditioned fits far from 600 transitions amplify their
+# rounding: measured up to 8.5e-9 relative, at 10 of 300 states.
+AMPLIFIED = {"rtol": 1e-7, "atol": 1e-12}
+
+
 @pytest.fixture(scope="module")
 def pendulum_data():
     system = tasks.get("pendulum").make_system()
     return system, record(system, np.zeros((4, 2)), 200, action_scale=1.25, seed=1)
 
 
-def test_a_lazy_data_reward_is_the_eager_one_bit_for_bit(pendulum_data, tmp_path, rng):
-    system, data = pendulum_data
+@pytest.mark.parametrize("name", ["pendulum", "double_pendulum"])
+def test_a_lazy_data_reward_is_the_eager_one(name, pendulum_data, tmp_path, rng):
+    if name == "pendulum":
+        system, data = pendulum_data
+        points, close = 21, ROUNDING
+    else:
+        system = tasks.get(name).make_system()
+        data = resolve_dataset("double_pendulum-rest").subset([0, 1, 2])
+        points, close = 7, AMPLIFIED
     params = {"predictor": "blend"}
     eager = LandscapeReward.from_dataset(
-        system, data, grid=21, cache_dir=tmp_path, estimator_params=params
+        system, data, grid=points, cache_dir=tmp_path, estimator_params=params
     )
-    lazy = LandscapeReward.lazy_from_dataset(system, data, grid=21, estimator_params=params)
+    lazy = LandscapeReward.lazy_from_dataset(system, data, grid=points, estimator_params=params)
     assert lazy.source == "dataset" and lazy.horizon == eager.horizon
-    # Near the recording first (what a refit's relabelling reads), then anywhere.
+    # Near the recording first, a few states a call (what an environment step
+    # reads), then anywhere.
     near = data.states[rng.choice(data.n_samples, 300)]
-    np.testing.assert_array_equal(lazy(near), eager(near))
-    assert lazy.interpolator.n_computed < 21 * 21
-    request = grid_request(system, 21)
-    anywhere = probe_states(system, request, rng, n=200)
-    np.testing.assert_array_equal(lazy(anywhere), eager(anywhere))
+    near = near + rng.normal(0.0, 0.02, near.shape)
+    got = np.concatenate([lazy(batch) for batch in np.array_split(near, 30)])
+    np.testing.assert_allclose(got, eager(near), **close)
+    assert lazy.interpolator.n_computed < points ** len(lazy.interpolator.dims)
+    request = grid_request(system, points)
+    anywhere = probe_states(system, request, rng, n=100)
+    np.testing.assert_allclose(lazy(anywhere), eager(anywhere), **close)
     np.testing.assert_array_equal(lazy.direct(near), eager.direct(near))
 
 
@@ -144,7 +164,7 @@ def test_the_online_reward_is_the_same_lazy_or_not(pendulum_data, rng):
     for part in (data.subset([0, 1]), data):
         lazy.refit(part)
         whole.refit(part)
-        np.testing.assert_array_equal(lazy(states), whole(states))
+        np.testing.assert_allclose(lazy(states), whole(states), **ROUNDING)
     assert isinstance(lazy.current.interpolator, LazyGridInterpolator)
     assert not isinstance(whole.current.interpolator, LazyGridInterpolator)
     # A trust option needs the whole grid, lazy or not.
