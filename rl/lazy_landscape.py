@@ -76,6 +76,9 @@ class LazyGridInterpolator(PeriodicGridInterpolator):
         self.chunk_size = int(chunk_size)
         self._values = np.zeros(shape)
         self._known = np.zeros(shape, dtype=bool)
+        # Node offsets 0, 1, 2 along every axis, and the grid's C-order strides.
+        self._offsets = np.array(list(product((0, 1, 2), repeat=len(shape))), dtype=np.intp)
+        self._strides = np.array([int(np.prod(shape[k + 1 :])) for k in range(len(shape))])
 
     @property
     def n_computed(self) -> int:
@@ -109,16 +112,13 @@ class LazyGridInterpolator(PeriodicGridInterpolator):
             right = np.clip(np.searchsorted(axis, pts[:, k], side="right") - 1, 0, axis.size - 2)
             low.append(left)
             on_node.append(right > left)
-        # Many points share a cell: expand each distinct one once.
-        cells = np.unique(np.column_stack(low + on_node), axis=0)
-        d = len(self.axes)
-        low, on_node = cells[:, :d], cells[:, d:].astype(bool)
-        shape = self._known.shape
-        corners = []
-        for offset in product((0, 1, 2), repeat=d):
-            offset = np.array(offset)
-            # Offset 2 (the next cell's far node) only along axes the point sits on a node of.
-            use = np.all((offset < 2) | on_node, axis=1)
-            if use.any():
-                corners.append(np.ravel_multi_index((low[use] + offset).T, shape))
-        return np.unique(np.concatenate(corners))
+        low, on_node = np.column_stack(low), np.column_stack(on_node)
+        if len(pts) > 64:
+            # Many points share a cell (a replay buffer's): expand each distinct one once.
+            cells = np.unique(np.hstack([low, on_node]), axis=0)
+            d = len(self.axes)
+            low, on_node = cells[:, :d], cells[:, d:].astype(bool)
+        # Offset 2 (the next cell's far node) only along axes the point sits on a node of.
+        use = np.all((self._offsets < 2) | on_node[:, None, :], axis=2)
+        flat = (low @ self._strides)[:, None] + self._offsets @ self._strides
+        return np.unique(flat[use])
