@@ -110,8 +110,9 @@ def model_spectrum(
     --------
     >>> from lyapest import systems
     >>> lam = model_spectrum(systems.get("pendulum"), [0.0, 0.0], horizon=100)
-    >>> abs(lam.sum()) < 1e-9   # the unforced pendulum preserves area
-    True
+    >>> # The unforced pendulum preserves area, RK4 to its truncation error:
+    >>> bool(abs(lam.sum()) < 1e-8), bool(lam[0] > 0)
+    (True, True)
     """
     x, single = as_states(states, system.state_dim)
     horizon = positive_int(horizon, "horizon")

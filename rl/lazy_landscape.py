@@ -10,8 +10,8 @@ nodes never read are the costliest, far from the data, where the predictor
 falls back on a local fit per state and step. :class:`LazyGridInterpolator`
 computes a node when a linear interpolation first needs it, and keeps it.
 
-Every node's value is a function of its own state alone, so a lazy landscape
-reads as the whole grid computed at once would, to rounding: the
+Every node's value depends on its own state alone, so a lazy landscape reads
+as the whole grid computed at once would, to rounding: the
 estimators' batched products sum in an order that depends on the batch, and
 a node computed in a smaller batch differs from the whole grid's by up to
 about 1e-15 relative (2.4e-15 nat/s measured on the double pendulum), and
@@ -58,6 +58,19 @@ class LazyGridInterpolator(PeriodicGridInterpolator):
     ----------
     n_computed : int
         Nodes computed so far.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> theta = np.linspace(-np.pi, np.pi, 65)
+    >>> omega = np.linspace(-8.0, 8.0, 33)
+    >>> def field(states):
+    ...     return np.cos(states[:, 0]) + 0.1 * states[:, 1]
+    >>> lazy = LazyGridInterpolator(
+    ...     [theta, omega], [0, 1], [2 * np.pi, None], np.zeros(2), field
+    ... )
+    >>> float(lazy(np.array([[0.05, 1.2]]))[0].round(3)), lazy.n_computed  # 2² corners
+    (1.118, 4)
     """
 
     def __init__(
