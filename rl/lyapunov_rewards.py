@@ -310,12 +310,7 @@ class LandscapeReward(Reward):
         request = grid_request(system, grid)
         estimator = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
         estimator.fit(dataset)
-        field = suple if kind == "suple" else max_le
-        unit = _unit(base)
-
-        def node_values(states):
-            return field(estimator.spectrum(states, None, horizon)) * unit
-
+        node_values = _SpectrumField(estimator, kind, horizon, _unit(base))
         interp = LazyGridInterpolator(
             request.axes, request.dims, system.periods, request.base_state, node_values
         )
@@ -560,6 +555,20 @@ class OnlineLandscapeReward(Reward):
             f"horizon_seconds={self.horizon_seconds:g}, grid={self.grid!r}, "
             f"trust={self.trust!r}, lazy={self.lazy!r}, n_fits={self.n_fits})"
         )
+
+
+class _SpectrumField:
+    """SuPLE or MaxLE of a fitted estimator's spectra at a batch of states: a lazy grid's nodes.
+
+    A class rather than a closure, so that a lazy reward pickles.
+    """
+
+    def __init__(self, estimator: SpectrumEstimator, kind: str, horizon: int, unit: float):
+        self.estimator, self.kind, self.horizon, self.unit = estimator, kind, horizon, unit
+
+    def __call__(self, states: np.ndarray) -> np.ndarray:
+        spectra = self.estimator.spectrum(states, None, self.horizon)
+        return (suple(spectra) if self.kind == "suple" else max_le(spectra)) * self.unit
 
 
 def _check_kind(kind: str) -> str:

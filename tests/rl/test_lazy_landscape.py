@@ -1,5 +1,7 @@
 """The lazy landscape reads exactly as the whole grid computed at once."""
 
+import pickle
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -167,6 +169,10 @@ def test_the_online_reward_is_the_same_lazy_or_not(pendulum_data, rng):
         np.testing.assert_allclose(lazy(states), whole(states), **ROUNDING)
     assert isinstance(lazy.current.interpolator, LazyGridInterpolator)
     assert not isinstance(whole.current.interpolator, LazyGridInterpolator)
+    # It pickles (a process pool's workers, a saved wrapper), nodes computed so far included.
+    again = pickle.loads(pickle.dumps(lazy))
+    np.testing.assert_array_equal(again(states), lazy(states))
+    assert again.current.interpolator.n_computed == lazy.current.interpolator.n_computed
     # A trust option needs the whole grid, lazy or not.
     trusted = OnlineLandscapeReward(system, grid=21, trust="cap")
     trusted.refit(data)
