@@ -279,7 +279,7 @@ class LandscapeReward(Reward):
     def lazy_from_dataset(
         cls,
         system: System,
-        dataset: TrajectoryDataset,
+        dataset: TrajectoryDataset | str | os.PathLike,
         kind: str = "suple",
         *,
         horizon_seconds: float | None = None,
@@ -304,6 +304,7 @@ class LandscapeReward(Reward):
         LandscapeReward
         """
         _check_kind(kind)
+        dataset = resolve_dataset(dataset)
         check_matches(system, dataset, purpose="the reward")
         horizon = _horizon_steps(system, horizon_seconds)
         grid = tasks.grids(system)[0] if grid is None else grid

@@ -177,3 +177,15 @@ def test_the_online_reward_is_the_same_lazy_or_not(pendulum_data, rng):
     trusted = OnlineLandscapeReward(system, grid=21, trust="cap")
     trusted.refit(data)
     assert not isinstance(trusted.current.interpolator, LazyGridInterpolator)
+
+
+def test_a_lazy_reward_reads_a_named_dataset_and_checks_it():
+    system = tasks.get("pendulum").make_system()
+    named = LandscapeReward.lazy_from_dataset(system, "pendulum-rest", grid=11)
+    assert named.interpolator.n_computed == 0 and np.isfinite(named(np.zeros((2, 2)))).all()
+    with pytest.raises(ValueError, match="neither a .npz/.csv file nor a built-in dataset"):
+        LandscapeReward.lazy_from_dataset(system, "no-such-dataset", grid=11)
+    with pytest.raises(ValueError, match="dimension|state"):
+        LandscapeReward.lazy_from_dataset(system, "cartpole-rest", grid=11)
+    with pytest.raises(ValueError, match="kind"):
+        LandscapeReward.lazy_from_dataset(system, "pendulum-rest", "entropy", grid=11)
