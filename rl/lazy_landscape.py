@@ -125,13 +125,16 @@ class LazyGridInterpolator(PeriodicGridInterpolator):
             right = np.clip(np.searchsorted(axis, pts[:, k], side="right") - 1, 0, axis.size - 2)
             low.append(left)
             on_node.append(right > left)
-        low, on_node = np.column_stack(low), np.column_stack(on_node)
+        d = len(self.axes)
+        cell = np.column_stack(low) @ self._strides
+        on_node = np.column_stack(on_node)
         if len(pts) > 64:
-            # Many points share a cell (a replay buffer's): expand each distinct one once.
-            cells = np.unique(np.hstack([low, on_node]), axis=0)
-            d = len(self.axes)
-            low, on_node = cells[:, :d], cells[:, d:].astype(bool)
+            # Many points share a cell (a replay buffer's): expand each distinct one
+            # once, found as one integer per (cell, on-node axes).
+            key = np.unique(cell * 2**d + on_node @ (1 << np.arange(d)))
+            cell = key >> d
+            on_node = ((key[:, None] >> np.arange(d)) & 1).astype(bool)
         # Offset 2 (the next cell's far node) only along axes the point sits on a node of.
         use = np.all((self._offsets < 2) | on_node[:, None, :], axis=2)
-        flat = (low @ self._strides)[:, None] + self._offsets @ self._strides
+        flat = cell[:, None] + self._offsets @ self._strides
         return np.unique(flat[use])
