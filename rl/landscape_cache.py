@@ -66,6 +66,7 @@ __all__ = [
     "dataset_digest",
     "default_cache_dir",
     "grid_box",
+    "GridRequest",
     "grid_request",
     "landscape_key",
 ]
@@ -245,8 +246,18 @@ def _load_matching(path: Path, dims, axes) -> Landscape | None:
 
 
 @dataclass(frozen=True)
-class _GridRequest:
-    """A resolved grid: the varied coordinates, their axes, the fixed values."""
+class GridRequest:
+    """A resolved reward grid (:func:`grid_request`).
+
+    Attributes
+    ----------
+    dims : tuple of int
+        The varied state coordinates.
+    axes : tuple of ndarray
+        Their grid values, one axis per entry of ``dims``.
+    base_state : ndarray of shape (n,)
+        Every coordinate's value at the nodes; the varied ones are overwritten.
+    """
 
     dims: tuple[int, ...]
     axes: tuple[np.ndarray, ...]
@@ -254,6 +265,7 @@ class _GridRequest:
 
     @property
     def shape(self) -> tuple[int, ...]:
+        """Nodes along each axis."""
         return tuple(a.size for a in self.axes)
 
     def landscape(self, system: System, horizon: int, **options) -> Landscape:
@@ -269,10 +281,21 @@ class _GridRequest:
         )
 
 
-def grid_request(system: System, grid, vary: Sequence[str] | None = None) -> _GridRequest:
+def grid_request(system: System, grid, vary: Sequence[str] | None = None) -> GridRequest:
     """The varied coordinates of a reward grid, their axes and the fixed coordinates' values.
 
-    ``vary`` defaults to every coordinate but the system's invariant ones.
+    Parameters
+    ----------
+    system : System
+    grid : str, int or mapping
+        As for :func:`cached_model_landscape`.
+    vary : sequence of str, optional
+        Coordinates varied; default every coordinate but the system's
+        invariant ones (``facts.invariant_coordinates``).
+
+    Returns
+    -------
+    GridRequest
     """
     if vary is None:
         skip = system.facts.invariant_coordinates
@@ -281,13 +304,13 @@ def grid_request(system: System, grid, vary: Sequence[str] | None = None) -> _Gr
     base_state = system.reference_state
     all_axes = resolve_grid(grid, system, base_state=base_state)
     axes = tuple(all_axes[system.state_names[d]] for d in dims)
-    return _GridRequest(dims, axes, base_state)
+    return GridRequest(dims, axes, base_state)
 
 
 def _cached(
     system: System,
     horizon: int,
-    request: _GridRequest,
+    request: GridRequest,
     cache_dir,
     source: Mapping,
     compute: Callable[[], Landscape],
