@@ -119,7 +119,6 @@ class BlendedMaps:
         self._slope_map = np.zeros((self._n_lower, n, p))
         for c in range(n):
             np.add.at(self._slope_map[:, c, :], (source[c], np.arange(p)), multiplicity[c])
-        self._dataset = dataset
         self._actions = dataset.actions[rows]
         self._states = dataset.states[rows]
         self._fitted = np.zeros(rows.size, dtype=bool)
