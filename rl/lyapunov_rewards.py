@@ -14,6 +14,7 @@ import dataclasses
 import os
 import tempfile
 from collections.abc import Mapping
+from contextlib import nullcontext
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -206,6 +207,7 @@ class LandscapeReward(Reward):
         progress: bool = False,
         base: float | None = None,
         trust: str = "none",
+        lazy: bool = False,
     ) -> LandscapeReward:
         """The reward estimated from recorded data only, through a cached landscape.
 
@@ -233,6 +235,14 @@ class LandscapeReward(Reward):
             Applied at the grid nodes: linear interpolation between them keeps
             every bound. :meth:`direct` and :meth:`check_interpolation` still
             read the untransformed estimator.
+        lazy : bool, default=False
+            Compute the landscape's grid nodes when a lookup first reads them
+            (:class:`rl.lazy_landscape.LazyGridInterpolator`) instead of the
+            whole grid now, and cache nothing on disk: the same reward to
+            rounding, at the cost of the nodes read. What the online reward
+            builds at every refit. Only with ``method="linear"`` and
+            ``trust="none"`` (a trust option needs the whole grid's covered
+            maximum).
 
         Returns
         -------
@@ -242,13 +252,31 @@ class LandscapeReward(Reward):
         ------
         ValueError
             If the file is missing or not a dataset, the data do not match
-            the system's layout or control step, or ``trust`` is unknown.
+            the system's layout or control step, ``trust`` is unknown, or
+            ``lazy`` is asked with another method or a trust option.
         """
         _check_kind(kind)
         check_trust(trust)
+        if lazy and (method != "linear" or trust != "none"):
+            raise ValueError(
+                f"lazy=True interpolates linearly without a trust option: got "
+                f"method={method!r}, trust={trust!r}"
+            )
         dataset = resolve_dataset(dataset)
+        check_matches(system, dataset, purpose="the reward")
         horizon = _horizon_steps(system, horizon_seconds)
         grid = tasks.grids(system)[0] if grid is None else grid
+        # The fit is cheap: with on_degenerate="ignore" the local maps at the
+        # recorded samples wait for their first use (a cached landscape needs none).
+        direct = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
+        direct.fit(dataset)
+        if lazy:
+            request = grid_request(system, grid)
+            nodes = _SpectrumField(direct, kind, horizon, _unit(base))
+            interp = LazyGridInterpolator(
+                request.axes, request.dims, system.periods, request.base_state, nodes
+            )
+            return cls(system, kind, interp, horizon, grid, "dataset", direct, base)
         land = cached_dataset_landscape(
             system,
             dataset,
@@ -258,10 +286,6 @@ class LandscapeReward(Reward):
             cache_dir=cache_dir,
             progress=progress,
         )
-        # The fit is cheap: with on_degenerate="ignore" the local maps at the
-        # recorded samples wait for their first use (a cached landscape needs none).
-        direct = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
-        direct.fit(dataset)
         ratio = goal = None
         if trust != "none":
             ratio = grid_coverage_ratio(
@@ -274,48 +298,6 @@ class LandscapeReward(Reward):
         )
         reward.trust = trust
         return reward
-
-    @classmethod
-    def lazy_from_dataset(
-        cls,
-        system: System,
-        dataset: TrajectoryDataset | str | os.PathLike,
-        kind: str = "suple",
-        *,
-        horizon_seconds: float | None = None,
-        grid: str | int | Mapping | None = None,
-        estimator_params: Mapping | None = None,
-        base: float | None = None,
-    ) -> LandscapeReward:
-        """:meth:`from_dataset` with the landscape's nodes computed when first read.
-
-        The same reward, value for value to rounding (linear interpolation, no
-        trust option), at the cost of the nodes a lookup reads
-        (:class:`rl.lazy_landscape.LazyGridInterpolator`): what the online
-        reward builds at every refit. Nothing is cached on disk.
-
-        Parameters
-        ----------
-        system, dataset, kind, horizon_seconds, grid, estimator_params, base
-            As for :meth:`from_dataset`.
-
-        Returns
-        -------
-        LandscapeReward
-        """
-        _check_kind(kind)
-        dataset = resolve_dataset(dataset)
-        check_matches(system, dataset, purpose="the reward")
-        horizon = _horizon_steps(system, horizon_seconds)
-        grid = tasks.grids(system)[0] if grid is None else grid
-        request = grid_request(system, grid)
-        estimator = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
-        estimator.fit(dataset)
-        node_values = _SpectrumField(estimator, kind, horizon, _unit(base))
-        interp = LazyGridInterpolator(
-            request.axes, request.dims, system.periods, request.base_state, node_values
-        )
-        return cls(system, kind, interp, horizon, grid, "dataset", estimator, base)
 
     @classmethod
     def _from_landscape(
@@ -361,9 +343,7 @@ class LandscapeReward(Reward):
         ndarray of shape (batch,)
         """
         x, _ = as_states(states, self.system.state_dim)
-        spectra = self.estimator.spectrum(x, horizon=self.horizon)
-        values = suple(spectra) if self.kind == "suple" else max_le(spectra)
-        return values * _unit(self.base)
+        return _SpectrumField(self.estimator, self.kind, self.horizon, _unit(self.base))(x)
 
     def check_interpolation(self, n_states: int = 1000, seed: int = 0) -> InterpolationCheck:
         """Compare the interpolated reward with :meth:`direct` at random states.
@@ -437,8 +417,8 @@ class OnlineLandscapeReward(Reward):
         transitions so far (:mod:`rl.trust_rewards`).
     lazy : bool, default=True
         Compute a refit's grid nodes when a lookup first reads them
-        (:meth:`LandscapeReward.lazy_from_dataset`: the same rewards, at the
-        cost of the nodes read) rather than the whole grid at the refit. Only
+        (:meth:`LandscapeReward.from_dataset` with ``lazy=True``: the same
+        rewards, at the cost of the nodes read) rather than the whole grid at the refit. Only
         with linear interpolation and ``trust="none"``; a trust option needs
         the whole grid (its covered maximum), so it always builds it.
 
@@ -519,29 +499,24 @@ class OnlineLandscapeReward(Reward):
         ValueError
             If the dataset does not match the system's layout or control step.
         """
-        common = {
-            "horizon_seconds": self.horizon_seconds,
-            "grid": self.grid,
-            "estimator_params": self.estimator_params,
-            "base": self.base,
-        }
-        if self.lazy and self.trust == "none" and self.method == "linear":
-            self.current = LandscapeReward.lazy_from_dataset(
-                self.system, dataset, self.kind, **common
+        lazy = self.lazy and self.trust == "none" and self.method == "linear"
+        # Every refit sees new data, so its landscape would never be read again: a
+        # whole grid is built in a throw-away cache rather than one file per refit.
+        cache = nullcontext() if lazy else tempfile.TemporaryDirectory(prefix="lyapest-online-")
+        with cache as tmp:
+            self.current = LandscapeReward.from_dataset(
+                self.system,
+                dataset,
+                self.kind,
+                horizon_seconds=self.horizon_seconds,
+                grid=self.grid,
+                estimator_params=self.estimator_params,
+                method=self.method,
+                cache_dir=tmp,
+                base=self.base,
+                trust=self.trust,
+                lazy=lazy,
             )
-        else:
-            # Every refit sees new data, so its landscape would never be read again:
-            # build it in a throw-away cache rather than leaving one file per refit.
-            with tempfile.TemporaryDirectory(prefix="lyapest-online-") as tmp:
-                self.current = LandscapeReward.from_dataset(
-                    self.system,
-                    dataset,
-                    self.kind,
-                    method=self.method,
-                    cache_dir=tmp,
-                    trust=self.trust,
-                    **common,
-                )
         self.n_fits += 1
         self.n_transitions = dataset.n_transitions
 

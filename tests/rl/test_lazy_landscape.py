@@ -142,7 +142,9 @@ def test_a_lazy_data_reward_is_the_eager_one(name, pendulum_data, tmp_path, rng)
     eager = LandscapeReward.from_dataset(
         system, data, grid=points, cache_dir=tmp_path, estimator_params=params
     )
-    lazy = LandscapeReward.lazy_from_dataset(system, data, grid=points, estimator_params=params)
+    lazy = LandscapeReward.from_dataset(
+        system, data, grid=points, estimator_params=params, lazy=True
+    )
     assert lazy.source == "dataset" and lazy.horizon == eager.horizon
     # Near the recording first, a few states a call (what an environment step
     # reads), then anywhere.
@@ -181,11 +183,13 @@ def test_the_online_reward_is_the_same_lazy_or_not(pendulum_data, rng):
 
 def test_a_lazy_reward_reads_a_named_dataset_and_checks_it():
     system = tasks.get("pendulum").make_system()
-    named = LandscapeReward.lazy_from_dataset(system, "pendulum-rest", grid=11)
+    named = LandscapeReward.from_dataset(system, "pendulum-rest", grid=11, lazy=True)
     assert named.interpolator.n_computed == 0 and np.isfinite(named(np.zeros((2, 2)))).all()
     with pytest.raises(ValueError, match="neither a .npz/.csv file nor a built-in dataset"):
-        LandscapeReward.lazy_from_dataset(system, "no-such-dataset", grid=11)
+        LandscapeReward.from_dataset(system, "no-such-dataset", grid=11, lazy=True)
     with pytest.raises(ValueError, match="dimension|state"):
-        LandscapeReward.lazy_from_dataset(system, "cartpole-rest", grid=11)
+        LandscapeReward.from_dataset(system, "cartpole-rest", grid=11, lazy=True)
     with pytest.raises(ValueError, match="kind"):
-        LandscapeReward.lazy_from_dataset(system, "pendulum-rest", "entropy", grid=11)
+        LandscapeReward.from_dataset(system, "pendulum-rest", "entropy", grid=11, lazy=True)
+    with pytest.raises(ValueError, match="lazy=True interpolates linearly without a trust"):
+        LandscapeReward.from_dataset(system, "pendulum-rest", grid=11, lazy=True, trust="cap")
