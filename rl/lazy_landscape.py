@@ -83,11 +83,11 @@ class LazyGridInterpolator(PeriodicGridInterpolator):
         chunk_size: int = 4096,
     ) -> None:
         shape = tuple(np.asarray(a).size for a in axes)
-        super().__init__(axes, np.zeros(shape), dims, periods, method="linear")
+        self._values = np.zeros(shape)  # filled in as nodes are computed
+        super().__init__(axes, self._values, dims, periods, method="linear")
         self.base_state = np.asarray(base_state, dtype=float)
         self.node_values = node_values
         self.chunk_size = int(chunk_size)
-        self._values = np.zeros(shape)
         self._known = np.zeros(shape, dtype=bool)
         # Node offsets 0, 1, 2 along every axis, and the grid's C-order strides.
         self._offsets = np.array(list(product((0, 1, 2), repeat=len(shape))), dtype=np.intp)
