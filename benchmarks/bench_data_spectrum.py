@@ -223,7 +223,8 @@ def online_buffer_costs(ds: TrajectoryDataset) -> None:
     buffer.dones[:, 0] = np.r_[np.diff(ds.episode_ids[tr.index]) != 0, True]
     buffer.pos, buffer.full = 0, True
     t_data, data = timed(lambda: replay_dataset(buffer, env))
-    reward = OnlineLandscapeReward(env.system, grid=5)  # a small grid: relabel reads it alike
+    # A small grid, built whole (not lazy), so that relabel times the lookups alone.
+    reward = OnlineLandscapeReward(env.system, grid=5, lazy=False)
     reward.refit(data)
     t_relabel, _ = timed(lambda: relabel(buffer, env, reward))
     print(
