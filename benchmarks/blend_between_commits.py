@@ -2,7 +2,7 @@
 
 Speed-ups between commits that no same-run baseline can show (the code
 itself changed): each call times ``SampleLyapunov(predictor="blend")
-.spectrum`` at 2000 states of a recording's 31^4 (31^2 for the pendulum)
+.spectrum`` at 2000 states of a recording's 31^4 (61^2 for the pendulum)
 grid under the checkout given, its polynomials fitted by a first call, best
 and median of five calls, CPU seconds. Interleave the checkouts::
 
