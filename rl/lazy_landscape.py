@@ -109,6 +109,7 @@ class LazyGridInterpolator(PeriodicGridInterpolator):
                 states = grid_states_at(self.base_state, self.dims, self.axes, nodes)
                 self._values.flat[nodes] = self.node_values(states)
             self._known.flat[missing] = True
+            # Rebuilt (0.1 ms): scipy keeps no promise to hold the array rather than a copy.
             self._rgi = RegularGridInterpolator(self.axes, self._values, method="linear")
         return self._rgi(pts)
 
