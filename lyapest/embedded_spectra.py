@@ -182,9 +182,11 @@ def embedded_spectrum(
         Episode labels (each embedded and reversed on its own).
     estimator : SampleLyapunov, optional
         Unfitted estimator to use (cloned for each direction). Default
-        ``SampleLyapunov(theiler_window=lag, random_state=0, checks="fast")``:
-        samples within one delay share all but one coordinate with the query
-        and only resolve the flow direction.
+        ``SampleLyapunov(theiler_window=lag, random_state=0, checks="fast",
+        n_neighbors=None)``: samples within one delay share all but one
+        coordinate with the query and only resolve the flow direction; the
+        rule's neighbour count, at which this path was measured
+        (``n_neighbors="auto"`` is not measured on embedded series).
     rtol, atol : float
         Tolerances of the time-reversal test (:func:`match_reversed`).
 
@@ -221,7 +223,9 @@ def embedded_spectrum(
     reversed_ids = None if episode_ids is None else np.asarray(episode_ids)[::-1]
     backward_ds = embed_dataset(arr[::-1], dt, dim=dim, lag=lag, episode_ids=reversed_ids)
     if estimator is None:
-        estimator = SampleLyapunov(theiler_window=lag, random_state=0, checks="fast")
+        estimator = SampleLyapunov(
+            theiler_window=lag, random_state=0, checks="fast", n_neighbors=None
+        )
     fwd = clone(estimator).fit(forward_ds).global_spectrum()
     bwd = clone(estimator).fit(backward_ds).global_spectrum()
     forward = fwd.exponents

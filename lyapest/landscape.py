@@ -394,7 +394,8 @@ def data_landscape(
         the estimator's ``horizon``.
     spectra : SpectrumEstimator, optional
         A fitted estimator; default ``SampleLyapunov(horizon=horizon,
-        on_degenerate="ignore", predictor="blend").fit(dataset)`` (the local
+        on_degenerate="ignore", predictor="blend", n_neighbors=None).fit(dataset)``
+        (the rule's neighbour count, as for every spectrum at arbitrary states; the local
         maps fitted at the recorded samples and blended at the grid states:
         on the double pendulum 3 times faster than a local fit per state and
         step, at the same accuracy; ``docs/performance.md``).
@@ -454,7 +455,9 @@ def data_landscape(
         from lyapest.sample import SampleLyapunov  # the data side's default estimator
 
         # The blend: every grid path reuses the local maps fitted at the samples it meets.
-        spectra = SampleLyapunov(horizon=horizon, on_degenerate="ignore", predictor="blend")
+        spectra = SampleLyapunov(
+            horizon=horizon, on_degenerate="ignore", predictor="blend", n_neighbors=None
+        )
         spectra.fit(dataset)
     base_state = resolve_at(space, at, data_reference_state(space, dataset.states))
     axes = resolve_grid(

@@ -172,11 +172,15 @@ def neighbor_ladder(
     -------
     count : int
         The first count confirmed; if none is, the count ``lambda_1`` moved
-        least from (the verdict then flags the estimate).
+        least from (the verdict then flags the estimate). ``start`` when twice
+        it exceeds the limits: nothing to compare with.
     path : list of (int, float)
-        Every count tried and its ``lambda_1``.
+        Every count tried and its ``lambda_1``; empty when none could be
+        compared (``lambda1`` is then not called).
     """
     k_max = min(AUTO_NEIGHBORS_MAX, int(AUTO_NEIGHBORS_FRACTION * n_transitions))
+    if 2 * start > k_max:
+        return start, []
     path = [(start, lambda1(start))]
     changes = []
     while 2 * path[-1][0] <= k_max:

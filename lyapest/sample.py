@@ -182,21 +182,29 @@ class SampleLyapunov(BaseEstimator):
 
     Parameters
     ----------
-    n_neighbors : int or "auto", optional
-        Neighbours per local fit (default from the fit dimension, see
-        :func:`~lyapest.local_maps.default_n_neighbors`). ``"auto"`` chooses it
-        from the data: the default count, doubled until the global
-        ``lambda_1`` at a count and at twice it agree within the verdict's
-        ``neighbours`` limit (:data:`~lyapest.reliability.GLOBAL_LIMITS`), at
-        most :data:`~lyapest.map_choices.AUTO_NEIGHBORS_MAX` and a tenth of the transitions;
-        where no count settles, the one ``lambda_1`` moved least from (and the
-        verdict says it did not settle). Noise is what it is for: on a
-        flow with 0.5 % measurement noise the default neighbourhoods are a
-        few noise widths across and their maps stretch the noise (the
-        benchmark zoo's Chen: ``lambda_1`` +909 %), while 160 neighbours give
-        -1 % (``docs/validation.md``, "Measurement noise"). Each count tried
-        costs a fit and a global spectrum; the counts and their ``lambda_1``
-        are in ``n_neighbors_path_``.
+    n_neighbors : int, "auto" or None, default="auto"
+        Neighbours per local fit. ``"auto"`` chooses the count from the data:
+        the rule's count (``None``, from the fit dimension:
+        :func:`~lyapest.local_maps.default_n_neighbors`), doubled until the
+        global ``lambda_1`` at a count and at twice it agree within the
+        verdict's ``neighbours`` limit (:data:`~lyapest.reliability.GLOBAL_LIMITS`),
+        at most :data:`~lyapest.map_choices.AUTO_NEIGHBORS_MAX` and a tenth of
+        the transitions; where no count settles, the one ``lambda_1`` moved
+        least from (and the verdict says it did not settle). Where the rule's
+        count settles at once (41 of the benchmark zoo's 44 clean series) the
+        estimate is the rule's, bit for bit, and the fit costs two global
+        spectra more (the second is the verdict's ``neighbours`` check, which
+        then costs nothing; its ``evolution`` check chooses its own count the
+        same way). Where it does not, the rule's estimate was wrong:
+        on the zoo's clean series Hindmarsh–Rose −63 % against its record's
+        own exponent, +0.9 % with 160 neighbours; the piecewise-linear jerk
+        +46 %, +6.6 % with 80; and with 0.5 % measurement noise the rule's
+        neighbourhoods are a few noise widths across and their maps stretch
+        the noise (Chen: ``lambda_1`` +909 %, −1 % with 160 neighbours;
+        ``docs/validation.md``). The counts tried and their ``lambda_1`` are in
+        ``n_neighbors_path_``. ``None``: the rule's count, one fit; what
+        spectra at arbitrary states use (landscapes, rewards, comparison
+        reports), whose accuracy was measured at it and whose fits are many.
     horizon : int, default=20
         Steps ``T`` of the truncated spectra; a multiple of ``evolution_steps``.
     order : {1, 2, 3, "auto"}, optional
@@ -317,7 +325,7 @@ class SampleLyapunov(BaseEstimator):
 
     def __init__(
         self,
-        n_neighbors: int | None = None,
+        n_neighbors: int | str | None = "auto",
         horizon: int = 20,
         *,
         order: int | None = None,
@@ -705,7 +713,10 @@ class SampleLyapunov(BaseEstimator):
         from sklearn.base import clone
 
         # The refits keep this fit's order (and with order="auto" its neighbour
-        # count, the default order's): the checks vary one choice at a time.
+        # count, the default order's): the checks vary one choice at a time. With
+        # n_neighbors="auto" the maps over twice the steps choose their own count,
+        # as a fit with that step would: noise shrinks the maps by an amount that
+        # depends on the step, and the check is to see it (docs/validation.md).
         fixed = {"order": self.order_}
         if self.order == "auto" and "n_neighbors" not in changes:
             fixed["n_neighbors"] = self.maps_.n_neighbors_

@@ -474,11 +474,15 @@ def sample_estimator_params(params: Mapping | None, horizon: int) -> dict:
     third to a quarter of the per-state local fit's cost with the same or
     better SuPLE accuracy (docs/performance.md, issue 13); as a resolved
     parameter it is in the cache key, so a landscape cached with the local fit
-    is never read as the blend's. ``horizon`` is always the landscape's.
+    is never read as the blend's. ``n_neighbors=None`` unless given: the
+    rule's count, one fit per landscape or refit (``"auto"``, SampleLyapunov's
+    default, tunes the global ``lambda_1`` at two global spectra or more per
+    fit). ``horizon`` is always the landscape's.
     """
     return {
         "on_degenerate": "ignore",
         "predictor": "blend",
+        "n_neighbors": None,
         **dict(params or {}),
         "horizon": horizon,
     }

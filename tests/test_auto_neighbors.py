@@ -18,20 +18,42 @@ from lyapest.reliability import GLOBAL_LIMITS, UNRELIABLE, relative_change
 from tests.conftest import LORENZ_LAMBDA1, fit_global
 
 
-def test_on_clean_data_auto_keeps_the_default_count_and_its_estimate(lorenz):
+def test_on_clean_data_auto_keeps_the_rules_count_and_its_estimate(lorenz):
     x, dt = lorenz
     x = x[:5000]
-    default, g0 = fit_global(x, dt, checks="fast")
-    auto, g1 = fit_global(x, dt, n_neighbors="auto", checks="fast")
-    assert auto.maps_.n_neighbors_ == default.maps_.n_neighbors_ == 40
+    rule, g0 = fit_global(x, dt, n_neighbors=None, checks="fast")
+    auto, g1 = fit_global(x, dt, checks="fast")  # the default
+    assert SampleLyapunov().n_neighbors == "auto"
+    assert auto.maps_.n_neighbors_ == rule.maps_.n_neighbors_ == 40
     assert [k for k, _ in auto.n_neighbors_path_] == [40, 80]
+    assert rule.n_neighbors_path_ is None
     np.testing.assert_array_equal(g1.exponents, g0.exponents)
+    np.testing.assert_array_equal(g1.ci_low, g0.ci_low)
+    assert g1.verdict == g0.verdict  # its neighbours check read from the path, not refitted
+
+
+def test_auto_on_too_few_transitions_to_double_fits_once(monkeypatch):
+    """Twice the rule's count beyond a tenth of the transitions: nothing to compare."""
+    calls = []
+    original = SampleLyapunov._refit_lambda1
+    monkeypatch.setattr(
+        SampleLyapunov,
+        "_refit_lambda1",
+        lambda self, *a, **kw: calls.append(kw) or original(self, *a, **kw),
+    )
+    x = np.random.default_rng(0).standard_normal((300, 2))
+    est = SampleLyapunov(horizon=5, checks="fast").fit(TrajectoryDataset(x, dt=1.0))
+    assert est.n_neighbors_path_ == [] and not calls
+    rule = SampleLyapunov(horizon=5, checks="fast", n_neighbors=None).fit(
+        TrajectoryDataset(x, dt=1.0)
+    )
+    assert est.maps_.n_neighbors_ == rule.maps_.n_neighbors_
 
 
 def test_on_noisy_data_auto_finds_the_count_where_lambda1_settles(lorenz):
     x, dt = lorenz
     noisy = x + 0.005 * x.std(0) * np.random.default_rng(0).standard_normal(x.shape)
-    _, g0 = fit_global(noisy, dt)
+    _, g0 = fit_global(noisy, dt, n_neighbors=None)  # the rule's count
     assert g0.exponents[0] > 5 * LORENZ_LAMBDA1 and g0.verdict.status == UNRELIABLE
     auto, g1 = fit_global(noisy, dt, n_neighbors="auto")
     path = auto.n_neighbors_path_
@@ -74,3 +96,11 @@ def test_a_refit_without_auto_forgets_the_path(lorenz):
         TrajectoryDataset(x[3000:6000], dt=dt)
     )
     assert g.verdict.checks["neighbours"] == fresh.global_spectrum().verdict.checks["neighbours"]
+
+
+def test_comparison_reports_keep_the_rules_count():
+    """Spectra at states were measured at the rule's count, and their fits are many."""
+    from lyapest.compare.comparison import _prototype
+
+    assert _prototype(None, None, 10).n_neighbors is None
+    assert _prototype(None, {"n_neighbors": 60}, 10).n_neighbors == 60

@@ -22,8 +22,9 @@ from tests.conftest import LORENZ_LAMBDA1, fit_global
 def test_on_clean_data_auto_keeps_the_default_order_and_its_estimate(lorenz):
     x, dt = lorenz
     x = x[:5000]
-    default, g0 = fit_global(x, dt, checks="fast")
-    auto, g1 = fit_global(x, dt, order="auto", checks="fast")
+    # The rule's neighbour count throughout: the order alone is chosen here.
+    default, g0 = fit_global(x, dt, checks="fast", n_neighbors=None)
+    auto, g1 = fit_global(x, dt, order="auto", checks="fast", n_neighbors=None)
     assert auto.order_ == default.order_ == 3
     assert [order for order, _ in auto.order_path_] == [1, 2, 3]
     errors = [err for _, err in auto.order_path_]
@@ -35,8 +36,8 @@ def test_on_clean_data_auto_keeps_the_default_order_and_its_estimate(lorenz):
 def test_on_noisy_data_auto_takes_the_order_that_predicts_best(lorenz):
     x, dt = lorenz
     noisy = x + 0.005 * x.std(0) * np.random.default_rng(0).standard_normal(x.shape)
-    _, g0 = fit_global(noisy, dt, checks="fast")
-    auto, g1 = fit_global(noisy, dt, order="auto", checks="fast")
+    _, g0 = fit_global(noisy, dt, checks="fast", n_neighbors=None)
+    auto, g1 = fit_global(noisy, dt, order="auto", checks="fast", n_neighbors=None)
     errors = dict(auto.order_path_)
     assert auto.order_ == 1
     assert errors[1] * (1 + ORDER_MARGIN) < min(errors[2], errors[3])
@@ -49,7 +50,7 @@ def test_on_noisy_data_auto_takes_the_order_that_predicts_best(lorenz):
 def test_the_verdict_refits_keep_the_chosen_order(lorenz):
     x, dt = lorenz
     noisy = x[:5000] + 0.005 * x.std(0) * np.random.default_rng(1).standard_normal((5000, 3))
-    auto, g_auto = fit_global(noisy, dt, order="auto")
+    auto, g_auto = fit_global(noisy, dt, order="auto", n_neighbors=None)
     assert auto.order_ < 3  # not the default: a refit with order=None would differ
     fixed, g_fixed = fit_global(noisy, dt, order=auto.order_, n_neighbors=auto.maps_.n_neighbors_)
     assert g_auto.verdict.checks == g_fixed.verdict.checks

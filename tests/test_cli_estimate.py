@@ -56,9 +56,19 @@ def test_estimate_neighbours_beyond_data_is_an_error(tmp_path, capsys):
 
 
 def test_estimate_chooses_the_neighbour_count_with_auto(henon_file, capsys):
-    assert main(["estimate", str(henon_file), "--neighbors", "auto", "--checks", "fast"]) == 0
-    rows = [ln.split() for ln in capsys.readouterr().out.splitlines() if ln.startswith("lambda_")]
+    assert main(["estimate", str(henon_file), "--checks", "fast"]) == 0  # auto: the default
+    out = capsys.readouterr().out
+    # Clean Henon data: the rule's 20 neighbours settle at once (checked against 40).
+    assert "order-3 local maps of 20 neighbours" in out
+    assert "neighbour count chosen where lambda_1 settles (lambda_1 at 20: 0.4" in out
+    rows = [ln.split() for ln in out.splitlines() if ln.startswith("lambda_")]
     assert float(rows[0][1]) == pytest.approx(0.41922, rel=0.02)
+    assert main(["estimate", str(henon_file), "--neighbors", "20", "--checks", "fast"]) == 0
+    out_rule = capsys.readouterr().out
+    assert "neighbour count chosen" not in out_rule
+    assert [ln for ln in out_rule.splitlines() if ln.startswith("lambda_")] == [
+        ln for ln in out.splitlines() if ln.startswith("lambda_")
+    ]
     assert main(["estimate", str(henon_file), "--neighbors", "many"]) == 2
     assert "'many' is neither a whole number nor auto" in capsys.readouterr().err
 

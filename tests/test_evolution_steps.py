@@ -47,7 +47,11 @@ def test_bad_input():
 
 
 def test_finely_sampled_flow_is_measured_better():
-    """Chen's flow at 200 points per mean period (N = 5000): one-step maps -89 %, 5 steps -33 %."""
+    """Chen's flow at 200 points per mean period (N = 5000): one-step maps -89 %, 5 steps -33 %.
+
+    At the rule's neighbour count; ``n_neighbors="auto"`` (the default) also mends
+    the one-step maps here (-5 %).
+    """
     ds = zoo_series("chen", n=5000, rate=200.0)
     ref = REFERENCES["chen"]
     steps = choose_evolution_steps(ds, horizon=20)
@@ -56,6 +60,8 @@ def test_finely_sampled_flow_is_measured_better():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for k in (1, steps):
-            est = SampleLyapunov(evolution_steps=k, random_state=0, checks="fast").fit(ds)
+            est = SampleLyapunov(
+                evolution_steps=k, random_state=0, checks="fast", n_neighbors=None
+            ).fit(ds)
             errors.append(abs(est.global_spectrum().exponents[0] / ref["exponents"][0] - 1))
     assert errors[1] < 0.5 * errors[0], errors

@@ -36,8 +36,8 @@ def _lambda1(ds, **params):
 
 def test_thin_sheet_no_longer_blows_up_lambda1(rossler_hyperchaos):
     reference = REFERENCES["rossler_hyperchaos"]["exponents"][0]
-    _, default = _lambda1(rossler_hyperchaos)
-    est, thin = _lambda1(rossler_hyperchaos, thin_condition=100)
+    _, default = _lambda1(rossler_hyperchaos, n_neighbors=None)  # the rule's count
+    est, thin = _lambda1(rossler_hyperchaos, thin_condition=100, n_neighbors=None)
     assert default > 10 * reference  # the failure this mends (+2035 %)
     assert abs(thin - reference) < 0.10 * reference, (thin, reference)
     # Most of its neighbourhoods are thin (the sheet): the rule is what changed the fits.

@@ -81,10 +81,10 @@ def _add_estimate(subparsers) -> None:
     parser.add_argument(
         "--neighbors",
         type=_positive_int_or_auto,
-        default=None,
+        default="auto",
         metavar="K|auto",
-        help="neighbours per local fit; auto: doubled from the default until lambda_1 "
-        "settles (SampleLyapunov(n_neighbors='auto'), for noisy data)",
+        help="neighbours per local fit; auto (the default): the count from the fit "
+        "dimension, doubled until lambda_1 settles (SampleLyapunov(n_neighbors='auto'))",
     )
     parser.add_argument(
         "--order",
@@ -186,8 +186,12 @@ def _run_estimate(args: argparse.Namespace) -> int:
     unit = "bits" if args.base == 2 else "nats" if args.base is None else f"log{args.base:g}"
     print(
         f"{args.data}: {dataset.n_samples} samples in {dataset.n_episodes} episodes, "
-        f"dt={dataset.dt:g}; order-{estimator.order_} local maps ({elapsed:.1f} s)"
+        f"dt={dataset.dt:g}; order-{estimator.order_} local maps of "
+        f"{estimator.maps_.n_neighbors_} neighbours ({elapsed:.1f} s)"
     )
+    if estimator.n_neighbors_path_:
+        tried = ", ".join(f"{k}: {lam:.4g}" for k, lam in estimator.n_neighbors_path_)
+        print(f"neighbour count chosen where lambda_1 settles (lambda_1 at {tried})")
     if estimator.order_path_ is not None:
         errors = ", ".join(f"order {o}: {err:.3g}" for o, err in estimator.order_path_)
         print(f"order chosen from held-out one-step errors ({errors})")

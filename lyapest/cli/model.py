@@ -290,11 +290,13 @@ def _run_landscape(args: argparse.Namespace) -> int:
         options["base"] = args.base
     else:
         # Grid states far from the data give degenerate fits by design: counted, not warned.
+        # The rule's neighbour count, as for every spectrum at arbitrary states.
         estimator = SampleLyapunov(
             horizon=horizon,
             base=args.base,
             on_degenerate="ignore",
             predictor=args.predictor,
+            n_neighbors=None,
             **_fit_check_params(args),
         )
         options["spectra"] = estimator.fit(dataset)

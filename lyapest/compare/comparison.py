@@ -244,8 +244,9 @@ def compare(
         training episodes, then the learning curve's subsets and, if the
         estimator has an ``n_neighbors`` parameter, the neighbour curve's
         sizes. Default ``SampleLyapunov(horizon=horizon, on_degenerate=
-        "ignore", **estimator_params)`` (degenerate fits are counted in the
-        diagnostics instead of warned about). Fitted attributes an estimator
+        "ignore", n_neighbors=None, **estimator_params)`` (degenerate fits are
+        counted in the diagnostics instead of warned about; the rule's
+        neighbour count, as for every spectrum at arbitrary states). Fitted attributes an estimator
         may have and the report then uses: ``maps_`` (local maps: the
         neighbourhood size of the coverage test, the path separation at the
         model's maximum), ``order_`` and ``fit_diagnostics_``.
@@ -501,7 +502,10 @@ def _prototype(
 ) -> SpectrumEstimator:
     """The unfitted estimator that every fit of the comparison clones."""
     if estimator is None:
-        return SampleLyapunov(horizon=horizon, **{"on_degenerate": "ignore", **dict(params or {})})
+        # The rule's neighbour count (not "auto", which tunes the global lambda_1):
+        # the state spectra compared here were measured at it.
+        defaults = {"on_degenerate": "ignore", "n_neighbors": None}
+        return SampleLyapunov(horizon=horizon, **{**defaults, **dict(params or {})})
     if params:
         raise ValueError(
             f"estimator_params={dict(params)!r} apply to the default SampleLyapunov only; "

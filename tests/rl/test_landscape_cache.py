@@ -48,3 +48,11 @@ def test_estimator_and_its_parameters_are_not_both_given(data, tmp_path):
         )
     with pytest.raises(ValueError, match="is not an estimator"):
         cached_dataset_landscape(PEND, data, 4, 11, estimator=PEND, cache_dir=tmp_path)
+
+
+def test_dataset_landscapes_keep_the_rules_neighbour_count():
+    """Not SampleLyapunov's default "auto": a landscape or refit is one fit (given: kept)."""
+    from rl.landscape_cache import sample_estimator_params
+
+    assert sample_estimator_params(None, 10)["n_neighbors"] is None
+    assert sample_estimator_params({"n_neighbors": "auto"}, 10)["n_neighbors"] == "auto"

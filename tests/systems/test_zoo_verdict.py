@@ -139,17 +139,25 @@ def test_weak_chaos_behind_strong_contraction_is_not_read_as_no_chaos():
     "No chaos" used to mean lambda_1 under 1 % of the largest |lambda_i|: here
     0.085, above the true lambda_1, so even an exact estimate read "no chaos".
     On a flow the bar is now also at most 1 % of an e-fold per mean period
-    (0.0011). The record holds 18 Lyapunov times; the estimate (0.0043) is
-    not trustworthy, and the verdict says why instead of claiming no chaos.
+    (0.0011). The record holds 18 Lyapunov times. At the rule's 40
+    neighbours the estimate (0.0042) moves with twice the neighbours; the
+    default count from the data (80) gives 0.0096 (-6 %), whose second exponent
+    (-0.25) is not the flow's zero: neither is trustworthy, and the verdict
+    says why instead of claiming no chaos.
     """
     ds = zoo_series("hindmarsh_rose", n=20_000)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        res = SampleLyapunov(random_state=0).fit(ds).global_spectrum()
-    assert res.exponents[0] > 0
-    assert res.exponents[0] < 0.01 * np.max(np.abs(res.exponents))  # the old rule's "no chaos"
-    assert res.verdict.status == UNRELIABLE, res.verdict
-    assert "twice the neighbours" in str(res.verdict), res.verdict
+        rule = SampleLyapunov(random_state=0, n_neighbors=None).fit(ds).global_spectrum()
+        auto = SampleLyapunov(random_state=0).fit(ds).global_spectrum()
+    for res in (rule, auto):
+        assert res.exponents[0] > 0
+        assert res.exponents[0] < 0.01 * np.max(np.abs(res.exponents))  # the old "no chaos"
+        assert res.verdict.status == UNRELIABLE, res.verdict
+    assert "twice the neighbours" in str(rule.verdict), rule.verdict
+    assert "no exponent near 0" in str(auto.verdict), auto.verdict
+    reference = REFERENCES["hindmarsh_rose"]["exponents"][0]
+    assert abs(auto.exponents[0] / reference - 1) < 0.10 < abs(rule.exponents[0] / reference - 1)
 
 
 @pytest.mark.parametrize(
