@@ -129,7 +129,9 @@ def bench_double_pendulum(n_episodes: int, n_steps: int, n_predictor: int, n_nai
     )
     ds = record(dp, starts, n_steps, action_scale=1.0, seed=0)
     print(f"dataset: {ds.n_transitions} transitions in {ds.n_episodes} episodes, dt = {ds.dt}")
-    est = SampleLyapunov(horizon=20, random_state=0)
+    # The rule's neighbour count: spectra along the data, timed as before
+    # n_neighbors="auto" became the default (its ladder fits global spectra).
+    est = SampleLyapunov(horizon=20, random_state=0, n_neighbors=None)
     t0 = time.perf_counter()
     est.fit(ds)
     t_fit = time.perf_counter() - t0
@@ -214,7 +216,9 @@ def forward_embedded_lambda1(x, dt):
     """lambda_1 of SampleLyapunov on the automatically chosen delay embedding."""
     choice = choose_embedding(x)
     ds = embed_dataset(x, dt, dim=choice.dim, lag=choice.lag)
-    est = SampleLyapunov(theiler_window=choice.lag, n_bootstrap=1, random_state=0)
+    est = SampleLyapunov(  # the rule's neighbour count, as lyapest.embedded_spectrum
+        theiler_window=choice.lag, n_bootstrap=1, random_state=0, n_neighbors=None
+    )
     return est.fit(ds).global_spectrum().exponents[0]
 
 
