@@ -197,7 +197,7 @@ class SampleLyapunov(BaseEstimator):
         then costs nothing; its ``evolution`` check chooses its own count the
         same way). Where it does not, the rule's estimate was wrong:
         on the zoo's clean series Hindmarsh–Rose −63 % against its record's
-        own exponent, +0.9 % with 160 neighbours; the piecewise-linear jerk
+        own exponent, +1.5 % with 160 neighbours; the piecewise-linear jerk
         +46 %, +6.6 % with 80; and with 0.5 % measurement noise the rule's
         neighbourhoods are a few noise widths across and their maps stretch
         the noise (Chen: ``lambda_1`` +909 %, −1 % with 160 neighbours;
