@@ -412,18 +412,21 @@ class SampleLyapunov(BaseEstimator):
         self.order_path_ = self.n_neighbors_path_ = None
         # order="auto" starts from the default order (and its neighbour count).
         self.order_ = auto_order(n_features) if self.order in (None, "auto") else self.order
+        rung = None  # n_neighbors="auto": the ladder's estimator at the chosen count
         if self.n_neighbors == "auto":
-            map_params["n_neighbors"], self.n_neighbors_path_ = self._auto_neighbors(dataset)
+            map_params["n_neighbors"], self.n_neighbors_path_, rung = self._auto_neighbors(dataset)
         chosen = None  # order="auto": the chosen order's maps and fits along the data
         if self.order == "auto":
             k = map_params["n_neighbors"]
             k = default_n_neighbors(n_features, self.order_) if k is None else k
             self.order_, self.order_path_, chosen = order_by_holdout(dataset, map_params, k)
         map_params["order"] = self.order_
-        if chosen is None:
-            maps = LocalLinearMaps(**map_params).fit(dataset)
-        else:
+        if chosen is not None:
             maps = chosen[0].set_params(on_degenerate=self.on_degenerate)
+        elif rung is not None:  # the same maps, already fitted (and their fits along the data)
+            maps = rung.maps_.set_params(on_degenerate=self.on_degenerate)
+        else:
+            maps = LocalLinearMaps(**map_params).fit(dataset)
         self.maps_ = maps
         self.state_dim_ = dataset.state_dim
         self.action_dim_ = dataset.action_dim
@@ -431,7 +434,9 @@ class SampleLyapunov(BaseEstimator):
         self._dataset = dataset
         # The blend fits each sample's polynomial when a query first needs it.
         self.blend_ = None
-        if self.predictor == "blend":
+        if rung is not None and chosen is None:
+            self.blend_ = rung.blend_
+        elif self.predictor == "blend":
             self.blend_ = BlendedMaps(maps, dataset, self.n_blend)
         # The fits along the data cost as much as the spectra of a landscape and only the
         # along-data products read them: with nothing to report (on_degenerate="ignore")
@@ -440,19 +445,31 @@ class SampleLyapunov(BaseEstimator):
         if chosen is not None and self.blend_ is None:
             self._along = chosen[1]
             maps.report_degenerate(self._along.degenerate)
+        elif rung is not None and chosen is None:
+            self._along = rung._along  # the ladder's global spectrum computed them
+            maps.report_degenerate(self._along.degenerate)
         elif self.on_degenerate != "ignore":
             self._along = self._fits_along()
         return self
 
-    def _auto_neighbors(self, dataset: TrajectoryDataset) -> tuple[int, list[tuple[int, float]]]:
-        """``n_neighbors="auto"`` (:func:`~lyapest.map_choices.neighbor_ladder`)."""
+    def _auto_neighbors(self, dataset: TrajectoryDataset):
+        """``n_neighbors="auto"`` (:func:`~lyapest.map_choices.neighbor_ladder`).
+
+        Returns the count, the ladder's path and the estimator fitted at the count
+        (None if the ladder fitted none): its maps and fits along the data are
+        the ones :meth:`fit` would compute again.
+        """
+        rungs = {}
 
         def lambda1(count: int) -> float:
-            return self._refit_lambda1(dataset, n_neighbors=count, checks="fast", n_bootstrap=1)
+            rungs[count] = self._refit(dataset, n_neighbors=count, checks="fast", n_bootstrap=1)
+            return np.nan if rungs[count] is None else rungs[count][1]
 
         start = default_n_neighbors(dataset.state_dim + dataset.action_dim, self.order_)
         limit = GLOBAL_LIMITS["neighbours"][0]
-        return neighbor_ladder(lambda1, start, dataset.n_transitions, limit)
+        count, path = neighbor_ladder(lambda1, start, dataset.n_transitions, limit)
+        rung = rungs.get(count)
+        return count, path, None if rung is None else rung[0]
 
     def _fits_along(self) -> LocalFit:
         # With the blend, one pass gives the fits along the data and every polynomial.
@@ -710,6 +727,14 @@ class SampleLyapunov(BaseEstimator):
 
     def _refit_lambda1(self, dataset: TrajectoryDataset, **changes) -> float:
         """``lambda_1`` of a copy of this estimator with ``changes``, fitted to ``dataset``."""
+        refit = self._refit(dataset, **changes)
+        return np.nan if refit is None else refit[1]
+
+    def _refit(self, dataset: TrajectoryDataset, **changes):
+        """A copy of this estimator with ``changes``, fitted to ``dataset``, and its ``lambda_1``.
+
+        None where the variant does not fit these data (too few samples).
+        """
         from sklearn.base import clone
 
         # The refits keep this fit's order (and with order="auto" its neighbour
@@ -722,9 +747,9 @@ class SampleLyapunov(BaseEstimator):
             fixed["n_neighbors"] = self.maps_.n_neighbors_
         est = clone(self).set_params(on_degenerate="ignore", **{**fixed, **changes})
         try:
-            return float(est.fit(dataset).global_spectrum().exponents[0])
+            return est, float(est.fit(dataset).global_spectrum().exponents[0])
         except ValueError:  # the variant does not fit these data (too few samples)
-            return np.nan
+            return None
 
     def _block_maps(self, total_steps: int, tau: int) -> int:
         if self.block_length is not None:

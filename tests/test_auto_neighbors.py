@@ -35,10 +35,10 @@ def test_on_clean_data_auto_keeps_the_rules_count_and_its_estimate(lorenz):
 def test_auto_on_too_few_transitions_to_double_fits_once(monkeypatch):
     """Twice the rule's count beyond a tenth of the transitions: nothing to compare."""
     calls = []
-    original = SampleLyapunov._refit_lambda1
+    original = SampleLyapunov._refit
     monkeypatch.setattr(
         SampleLyapunov,
-        "_refit_lambda1",
+        "_refit",
         lambda self, *a, **kw: calls.append(kw) or original(self, *a, **kw),
     )
     x = np.random.default_rng(0).standard_normal((300, 2))
@@ -104,3 +104,15 @@ def test_comparison_reports_keep_the_rules_count():
 
     assert _prototype(None, None, 10).n_neighbors is None
     assert _prototype(None, {"n_neighbors": 60}, 10).n_neighbors == 60
+
+
+def test_fit_keeps_the_ladders_maps_and_fits_along_the_data(lorenz):
+    """Not fitted twice: the estimator at the chosen count is the ladder's own."""
+    x, dt = lorenz
+    ds = TrajectoryDataset(x[:5000], dt=dt)
+    auto = SampleLyapunov(random_state=0, checks="fast", on_degenerate="ignore").fit(ds)
+    assert auto._along is not None  # from the ladder's global spectrum
+    rule = SampleLyapunov(random_state=0, checks="fast", on_degenerate="ignore", n_neighbors=40)
+    rule.fit(ds)
+    np.testing.assert_array_equal(auto.jacobians_, rule.jacobians_)
+    assert auto.maps_.on_degenerate == "ignore" and auto.maps_.n_neighbors_ == 40

@@ -168,8 +168,11 @@ def test_polynomials_are_fitted_where_used_once_and_travel_with_a_pickle(pendulu
     import pickle
 
     _, ds, states = pendulum_case
-    eager = SampleLyapunov(horizon=10, predictor="blend", on_degenerate="warn").fit(ds)
-    lazy = SampleLyapunov(horizon=10, predictor="blend", on_degenerate="ignore").fit(ds)
+    # The rule's count, as for spectra at states: n_neighbors="auto" fits every
+    # polynomial in its ladder's global spectra, and fit keeps them.
+    params = {"horizon": 10, "predictor": "blend", "n_neighbors": None}
+    eager = SampleLyapunov(**params, on_degenerate="warn").fit(ds)
+    lazy = SampleLyapunov(**params, on_degenerate="ignore").fit(ds)
     n_rows = lazy.blend_.sample_index_.size
     assert eager.blend_.n_fitted_ == n_rows and lazy.blend_.n_fitted_ == 0
     first = lazy.spectrum(states[:20])

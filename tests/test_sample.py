@@ -322,8 +322,10 @@ def test_spectrum_matches_a_per_state_reference(order):
 
 def test_fits_along_the_data_wait_for_their_first_use_when_nothing_is_reported(linear_case):
     _, ds = linear_case
-    eager = SampleLyapunov(horizon=5, on_degenerate="warn").fit(ds)
-    lazy = SampleLyapunov(horizon=5, on_degenerate="ignore").fit(ds)
+    # The rule's count: n_neighbors="auto" computes the fits along the data in its
+    # ladder (the global spectra it compares), and fit keeps them.
+    eager = SampleLyapunov(horizon=5, on_degenerate="warn", n_neighbors=None).fit(ds)
+    lazy = SampleLyapunov(horizon=5, on_degenerate="ignore", n_neighbors=None).fit(ds)
     assert lazy._along is None and eager._along is not None
     np.testing.assert_array_equal(lazy.spectrum([[0.1, 0.2]]), eager.spectrum([[0.1, 0.2]]))
     np.testing.assert_array_equal(lazy.jacobians_, eager.jacobians_)
