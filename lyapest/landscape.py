@@ -82,6 +82,7 @@ __all__ = [
     "compute_landscape",
     "pairwise_landscapes",
     "data_landscape",
+    "data_estimator_params",
     "landscape_dask",
 ]
 
@@ -357,6 +358,34 @@ def pairwise_landscapes(
     )
 
 
+def data_estimator_params(params: Mapping | None, horizon: int) -> dict:
+    """Parameters of the :class:`lyapest.SampleLyapunov` behind a dataset landscape.
+
+    :func:`data_landscape`'s default estimator, ``lyapest landscape
+    --dataset``'s, and the rewards' (``rl.landscape_cache``). ``params``
+    override every default but ``horizon``.
+
+    ``on_degenerate="ignore"`` unless given: grid states far from the data
+    give degenerate local fits by design, and would otherwise warn on every
+    chunk. ``predictor="blend"`` unless given: the local maps fitted once at
+    the recorded samples and blended at the grid states, a landscape at a
+    third to a quarter of the per-state local fit's cost with the same or
+    better SuPLE accuracy (docs/performance.md, issue 13); as a resolved
+    parameter it is in the cache key, so a landscape cached with the local fit
+    is never read as the blend's. ``n_neighbors=None`` unless given: the
+    rule's count, one fit per landscape or refit (``"auto"``, SampleLyapunov's
+    default, tunes the global ``lambda_1`` at two global spectra or more per
+    fit). ``horizon`` is always the landscape's.
+    """
+    return {
+        "on_degenerate": "ignore",
+        "predictor": "blend",
+        "n_neighbors": None,
+        **dict(params or {}),
+        "horizon": horizon,
+    }
+
+
 def data_landscape(
     dataset: TrajectoryDataset,
     grid: str | int | Mapping = DEFAULT_POINTS,
@@ -393,9 +422,9 @@ def data_landscape(
         Steps per truncated spectrum; default the system's default horizon, else
         the estimator's ``horizon``.
     spectra : SpectrumEstimator, optional
-        A fitted estimator; default ``SampleLyapunov(horizon=horizon,
-        on_degenerate="ignore", predictor="blend", n_neighbors=None).fit(dataset)``
-        (the rule's neighbour count, as for every spectrum at arbitrary states; the local
+        A fitted estimator; default ``SampleLyapunov(**data_estimator_params(None,
+        horizon)).fit(dataset)`` (:func:`data_estimator_params`: no warnings for
+        degenerate fits, the rule's neighbour count, and the blend: the local
         maps fitted at the recorded samples and blended at the grid states:
         on the double pendulum 3 times faster than a local fit per state and
         step, at the same accuracy; ``docs/performance.md``).
@@ -454,11 +483,7 @@ def data_landscape(
     if spectra is None:
         from lyapest.sample import SampleLyapunov  # the data side's default estimator
 
-        # The blend: every grid path reuses the local maps fitted at the samples it meets.
-        spectra = SampleLyapunov(
-            horizon=horizon, on_degenerate="ignore", predictor="blend", n_neighbors=None
-        )
-        spectra.fit(dataset)
+        spectra = SampleLyapunov(**data_estimator_params(None, horizon)).fit(dataset)
     base_state = resolve_at(space, at, data_reference_state(space, dataset.states))
     axes = resolve_grid(
         grid, space, base_state=base_state, ranges=data_ranges(space, dataset.states)

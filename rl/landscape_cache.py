@@ -54,7 +54,7 @@ import lyapest
 from lyapest.dataset import TrajectoryDataset, check_matches
 from lyapest.estimator import SpectrumEstimator
 from lyapest.grid import resolve_grid, resolve_vary
-from lyapest.landscape import Landscape, compute_landscape
+from lyapest.landscape import Landscape, compute_landscape, data_estimator_params
 from lyapest.sample import SampleLyapunov
 from lyapest.systems.base import System
 
@@ -464,28 +464,8 @@ def cached_dataset_landscape(
     return _cached(system, horizon, request, cache_dir, source, compute)
 
 
-def sample_estimator_params(params: Mapping | None, horizon: int) -> dict:
-    """Parameters of the :class:`lyapest.SampleLyapunov` behind a dataset landscape.
-
-    ``on_degenerate="ignore"`` unless given: grid states far from the data
-    give degenerate local fits by design, and would otherwise warn on every
-    chunk. ``predictor="blend"`` unless given: the local maps fitted once at
-    the recorded samples and blended at the grid states, a landscape at a
-    third to a quarter of the per-state local fit's cost with the same or
-    better SuPLE accuracy (docs/performance.md, issue 13); as a resolved
-    parameter it is in the cache key, so a landscape cached with the local fit
-    is never read as the blend's. ``n_neighbors=None`` unless given: the
-    rule's count, one fit per landscape or refit (``"auto"``, SampleLyapunov's
-    default, tunes the global ``lambda_1`` at two global spectra or more per
-    fit). ``horizon`` is always the landscape's.
-    """
-    return {
-        "on_degenerate": "ignore",
-        "predictor": "blend",
-        "n_neighbors": None,
-        **dict(params or {}),
-        "horizon": horizon,
-    }
+# Defined with the data landscape it configures (lyapest.landscape), kept here by name.
+sample_estimator_params = data_estimator_params
 
 
 def grid_box(system: System, grid: str | int | Mapping = 41) -> tuple[np.ndarray, np.ndarray]:

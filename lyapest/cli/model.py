@@ -37,7 +37,13 @@ from lyapest.grid import (
     parse_grid,
     parse_number,
 )
-from lyapest.landscape import Landscape, _rate_unit, compute_landscape, pairwise_landscapes
+from lyapest.landscape import (
+    Landscape,
+    _rate_unit,
+    compute_landscape,
+    data_estimator_params,
+    pairwise_landscapes,
+)
 from lyapest.model import global_spectrum
 from lyapest.sample import SampleLyapunov
 
@@ -289,16 +295,10 @@ def _run_landscape(args: argparse.Namespace) -> int:
     if args.dataset is None:
         options["base"] = args.base
     else:
-        # Grid states far from the data give degenerate fits by design: counted, not warned.
-        # The rule's neighbour count, as for every spectrum at arbitrary states.
-        estimator = SampleLyapunov(
-            horizon=horizon,
-            base=args.base,
-            on_degenerate="ignore",
-            predictor=args.predictor,
-            n_neighbors=None,
-            **_fit_check_params(args),
-        )
+        # data_landscape's estimator (degenerate fits counted, not warned; the rule's
+        # neighbour count), with this command's options.
+        options_given = {"base": args.base, "predictor": args.predictor, **_fit_check_params(args)}
+        estimator = SampleLyapunov(**data_estimator_params(options_given, horizon))
         options["spectra"] = estimator.fit(dataset)
 
     start = time.perf_counter()
