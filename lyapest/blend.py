@@ -76,6 +76,119 @@ def monomial_derivatives(n_features: int, order: int, n_state: int):
     return source, multiplicity
 
 
+def slope_map(maps: LocalLinearMaps) -> np.ndarray:
+    """How a local polynomial's coefficients give its slopes, as a linear map.
+
+    Parameters
+    ----------
+    maps : LocalLinearMaps
+        Fitted.
+
+    Returns
+    -------
+    ndarray of shape (n_lower, n, p)
+        ``[g, c, f]``: the share of coefficient ``f`` in monomial ``g`` of
+        ``∂P/∂v_c``, a polynomial of one degree less (the first ``n_lower``
+        monomials: ``psi`` is ordered by degree).
+    """
+    n, p = maps.state_dim_, maps.n_coefficients_
+    source, multiplicity = monomial_derivatives(maps.n_features_, maps.order, n)
+    n_lower = int(source.max()) + 1 if maps.order > 1 else 1
+    out = np.zeros((n_lower, n, p))
+    for c in range(n):
+        np.add.at(out[:, c, :], (source[c], np.arange(p)), multiplicity[c])
+    return out
+
+
+def stored_polynomials(maps, slopes_of, poly, centres, inv_h):
+    """Local polynomials as the successor's and its Jacobian's, ready to evaluate.
+
+    Parameters
+    ----------
+    maps : LocalLinearMaps
+    slopes_of : ndarray of shape (n_lower, n, p)
+        :func:`slope_map` of ``maps``.
+    poly : ndarray of shape (batch, p, n)
+        Fitted at ``centres`` (:meth:`LocalLinearMaps.local_fit`,
+        ``return_polynomial=True``): they predict ``s' - centre`` from
+        ``v = (z - z_centre) / radius``.
+    centres : ndarray of shape (batch, n)
+    inv_h : ndarray of shape (batch,)
+        ``1 / radius`` of each fit.
+
+    Returns
+    -------
+    successor : ndarray of shape (batch, p, n)
+        ``[1, monomials(v)] @ successor`` is ``s'`` (the centre in the constant).
+    slopes : ndarray of shape (batch, n_lower, n * n)
+        ``∂s'_i/∂s_c = (∂P_i/∂v_c) / (radius scale_c)`` as a polynomial in ``v``.
+    """
+    n = maps.state_dim_
+    successor = poly.copy()
+    successor[:, 0, :] += centres
+    slopes = np.einsum("gcf,bfi->bgic", slopes_of, poly)
+    slopes *= inv_h[:, None, None, None] / maps.scale_[:n]
+    return successor, slopes.reshape(len(poly), slopes_of.shape[0], n * n)
+
+
+def evaluate_polynomials(maps, v, successor, slopes, rows):
+    """Successors and Jacobians of the stored polynomials ``rows`` at offsets ``v``.
+
+    Parameters
+    ----------
+    maps : LocalLinearMaps
+    v : ndarray of shape (batch, k, d)
+        Each query's offset from each polynomial's centre, in its radii.
+    successor, slopes : ndarray
+        Stored polynomials (:func:`stored_polynomials`), one row per centre.
+    rows : ndarray of int of shape (batch, k)
+
+    Returns
+    -------
+    values : ndarray of shape (batch, k, n)
+    jacobians : ndarray of shape (batch, k, n * n)
+    """
+    n_lower = slopes.shape[1]
+    psi = np.empty((*rows.shape, 1, successor.shape[1]))
+    psi[..., 0, 0] = 1.0
+    psi[..., 0, 1:] = polynomial_features(v, maps.order)
+    # np.take: gathers rows about 1.5 times faster than fancy indexing.
+    values = (psi @ np.take(successor, rows, axis=0))[:, :, 0, :]
+    jacobians = psi[..., :n_lower] @ np.take(slopes, rows, axis=0)
+    return values, jacobians.reshape(*rows.shape, -1)
+
+
+def weighted_maps(maps, w, values, jacobians):
+    """The weighted mean of several maps' successors (on the torus) and Jacobians.
+
+    Parameters
+    ----------
+    maps : LocalLinearMaps
+    w : ndarray of shape (batch, k)
+        Weights summing to one.
+    values : ndarray of shape (batch, k, n)
+    jacobians : ndarray of shape (batch, k, n * n)
+
+    Returns
+    -------
+    prediction : ndarray of shape (batch, n)
+        Periodic coordinates wrapped.
+    jacobian : ndarray of shape (batch, n, n)
+        ``sum_j w_j J_j``.
+    relative : ndarray of shape (batch, k, n)
+        ``values - values[:, :1]``, wrapped: each successor relative to the first.
+    """
+    n = values.shape[2]
+    periodic = np.any(maps.periods_ > 0)
+    rel = values - values[:, :1]
+    if periodic:
+        rel = wrap_periodic(rel, maps.periods_)
+    prediction = values[:, 0] + np.einsum("bk,bki->bi", w, rel)
+    if periodic:
+        prediction = wrap_periodic(prediction, maps.periods_)
+    return prediction, (w[:, None, :] @ jacobians).reshape(-1, n, n), rel
+
+
 class BlendedMaps:
     """Successors and Jacobians from the local polynomials fitted at the recorded samples.
 
@@ -111,14 +224,8 @@ class BlendedMaps:
         self.sample_index_, z, self._search = maps.fitted_samples()
         rows = self.sample_index_
         n, p = maps.state_dim_, maps.n_coefficients_
-        source, multiplicity = monomial_derivatives(maps.n_features_, maps.order, n)
-        # The slopes dP/dv_c are polynomials of one degree less: the first
-        # n_lower monomials (psi is ordered by degree).
-        self._n_lower = int(source.max()) + 1 if maps.order > 1 else 1
-        # slope_map[g, c, f]: the coefficient f's share in the slope's monomial g.
-        self._slope_map = np.zeros((self._n_lower, n, p))
-        for c in range(n):
-            np.add.at(self._slope_map[:, c, :], (source[c], np.arange(p)), multiplicity[c])
+        self._slope_map = slope_map(maps)
+        self._n_lower = self._slope_map.shape[0]
         self._actions = dataset.actions[rows]
         self._states = dataset.states[rows]
         self._fitted = np.zeros(rows.size, dtype=bool)
@@ -153,15 +260,10 @@ class BlendedMaps:
         """Keep the fits ``fit`` (rows ``at`` of it) and polynomials as those of ``rows``."""
         pick = (lambda a: a[at]) if at is not None else (lambda a: a)
         poly = pick(poly)
-        n = self.maps.state_dim_
         inv_h = 1.0 / np.maximum(pick(fit.radius), np.finfo(float).tiny)
-        successor = poly.copy()
-        successor[:, 0, :] += self._states[rows]
-        self._poly[rows] = successor
-        # d s'_i / d s_c = (dP_i / dv_c) / (h scale_c), as a polynomial in v.
-        slopes = np.einsum("gcf,bfi->bgic", self._slope_map, poly)
-        slopes *= inv_h[:, None, None, None] / self.maps.scale_[:n]
-        self._slope_poly[rows] = slopes.reshape(len(rows), self._n_lower, n * n)
+        self._poly[rows], self._slope_poly[rows] = stored_polynomials(
+            self.maps, self._slope_map, poly, self._states[rows], inv_h
+        )
         d = self._z_dim
         self._packed[rows, d] = inv_h
         self._packed[rows, d + 1] = pick(fit.relative_residual)
@@ -307,13 +409,9 @@ class BlendedMaps:
         delta = zq[:, None, :] - packed[..., :d]
         periodic = box > 0
         delta[..., periodic] -= box[periodic] * np.round(delta[..., periodic] / box[periodic])
-        psi = np.empty((*rows.shape, 1, self._poly.shape[1]))
-        psi[..., 0, 0] = 1.0
-        psi[..., 0, 1:] = polynomial_features(delta * packed[..., d, None], maps.order)
-        # Each map's successor (b, k, n) and Jacobian (b, k, n * n), from one product each.
-        values = (psi @ np.take(self._poly, rows, axis=0))[:, :, 0, :]
-        slopes = psi[..., : self._n_lower] @ np.take(self._slope_poly, rows, axis=0)
-        slopes = slopes.reshape(*rows.shape, n * n)
+        values, slopes = evaluate_polynomials(
+            maps, delta * packed[..., d, None], self._poly, self._slope_poly, rows
+        )
 
         # Inverse-square weights, relative to the nearest (no overflow at a sample).
         sq = np.maximum(dist**2, np.finfo(float).tiny)
@@ -322,14 +420,11 @@ class BlendedMaps:
         # d w_j / d s = -w_j (g_j - sum_l w_l g_l) / scale, g_j = 2 delta_j / |delta_j|^2.
         g = 2.0 * delta[..., :n] / sq[..., None]
         dw = -w[..., None] * (g - np.einsum("bk,bkc->bc", w, g)[:, None, :]) / maps.scale_[:n]
-        rel = values - values[:, :1]
-        if np.any(maps.periods_ > 0):
-            rel = wrap_periodic(rel, maps.periods_)
-        prediction = values[:, 0] + np.einsum("bk,bki->bi", w, rel)
-        # sum_j w_j dP_j/ds + sum_j (P_j - P_0) dw_j/ds, the first as one product per query.
-        jacobian = (w[:, None, :] @ slopes).reshape(-1, n, n) + rel.swapaxes(1, 2) @ dw
+        prediction, jacobian, rel = weighted_maps(maps, w, values, slopes)
+        # sum_j w_j dP_j/ds + sum_j (P_j - P_0) dw_j/ds.
+        jacobian += rel.swapaxes(1, 2) @ dw
         return (
-            wrap_periodic(prediction, maps.periods_) if np.any(maps.periods_ > 0) else prediction,
+            prediction,
             jacobian,
             packed[..., d + 3].any(axis=1),
             np.einsum("bk,bk->b", w, packed[..., d + 1]),

@@ -19,6 +19,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from lyapest.blend import BlendedMaps
 from lyapest.estimator import SpectrumDiagnostics
+from lyapest.lattice import LatticeMaps
 from lyapest.local_maps import LocalLinearMaps
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import as_states, positive_int
@@ -27,7 +28,7 @@ __all__ = ["predictor_spectra"]
 
 
 def predictor_spectra(
-    maps: LocalLinearMaps | BlendedMaps,
+    maps: LocalLinearMaps | BlendedMaps | LatticeMaps,
     states,
     action=None,
     horizon: int = 20,
@@ -45,10 +46,12 @@ def predictor_spectra(
 
     Parameters
     ----------
-    maps : LocalLinearMaps or BlendedMaps
-        Fitted local maps (a local fit per state and step), or their
+    maps : LocalLinearMaps or BlendedMaps or LatticeMaps
+        Fitted local maps (a local fit per state and step), their
         polynomials at the recorded samples blended at each state
-        (:class:`~lyapest.blend.BlendedMaps`, ``predictor="blend"``).
+        (:class:`~lyapest.blend.BlendedMaps`, ``predictor="blend"``), or at
+        the nodes of a lattice, interpolated (:class:`~lyapest.lattice.LatticeMaps`,
+        ``predictor="lattice"``).
     states : array_like of shape (n,) or (batch, n)
     action : array_like of shape (m,) or (batch, m), optional
         Held constant over the horizon; default zero (with discrete actions
@@ -67,8 +70,9 @@ def predictor_spectra(
     diagnostics : SpectrumDiagnostics
         Only with ``return_diagnostics``.
     """
-    step = maps.step if isinstance(maps, BlendedMaps) else partial(_local_step, maps)
-    maps = maps.maps if isinstance(maps, BlendedMaps) else maps
+    interpolated = isinstance(maps, BlendedMaps | LatticeMaps)
+    step = maps.step if interpolated else partial(_local_step, maps)
+    maps = maps.maps if interpolated else maps
     check_is_fitted(maps, "tree_")
     x, single = as_states(states, maps.state_dim_)
     u = maps.query_actions(action, x.shape[0])

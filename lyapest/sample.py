@@ -33,6 +33,7 @@ from sklearn.utils.validation import check_is_fitted
 from lyapest.blend import BlendedMaps
 from lyapest.dataset import TrajectoryDataset
 from lyapest.evolution_steps import shortest_mean_period
+from lyapest.lattice import LatticeMaps
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, default_n_neighbors
 from lyapest.map_choices import auto_order, neighbor_ladder, order_by_holdout
@@ -82,8 +83,9 @@ PARAM_CHECKS = {
     "base": partial(check_real, low=1.0, low_inclusive=False, allow_none=True),
     "order": partial(check_option, options=(None, "auto", 1, 2, 3)),
     "checks": partial(check_option, options=("full", "fast")),
-    "predictor": partial(check_option, options=("local_fit", "blend")),
+    "predictor": partial(check_option, options=("local_fit", "blend", "lattice")),
     "n_blend": partial(check_int, low=1),
+    "lattice_spacing": partial(check_real, low=0.0, low_inclusive=False),
 }
 
 
@@ -274,16 +276,24 @@ class SampleLyapunov(BaseEstimator):
         ``"full"`` refits with twice the neighbours and with maps over twice the
         steps (about three times the cost of a fit), ``"fast"`` uses only this
         fit (halves of the data, the flow's zero exponent, degenerate fits).
-    predictor : {"local_fit", "blend"}, default="local_fit"
+    predictor : {"local_fit", "blend", "lattice"}, default="local_fit"
         How :meth:`spectrum` predicts at arbitrary states. ``"local_fit"``:
         a local fit at every state and step. ``"blend"``: the local
         polynomials fitted at the recorded samples (each once, when a state
         first needs it), the ``n_blend`` nearest blended
         with inverse-square distance weights, and the exact Jacobian of that
         blend (:class:`~lyapest.blend.BlendedMaps`): several times faster per
-        state at the accuracy of the local fit (``docs/performance.md``).
+        state at the accuracy of the local fit. ``"lattice"``: the local fits
+        at the nodes of a lattice (each once, when a state first needs it),
+        interpolated over the simplex around each state
+        (:class:`~lyapest.lattice.LatticeMaps`): no neighbour search per state
+        and step, about three times faster than the blend once its nodes are
+        fitted (``docs/performance.md``).
     n_blend : int, default=8
         Fitted samples blended at each state with ``predictor="blend"``.
+    lattice_spacing : float, default=0.5
+        With ``predictor="lattice"``: the lattice's spacing, as a fraction of
+        the median neighbourhood radius of the local fits.
 
     Attributes
     ----------
@@ -307,6 +317,9 @@ class SampleLyapunov(BaseEstimator):
     blend_ : BlendedMaps or None
         The local polynomials at the recorded samples (``predictor="blend"``),
         each fitted when a query first blends it.
+    lattice_ : LatticeMaps or None
+        The local fits at the lattice's nodes (``predictor="lattice"``), each
+        fitted when a query first needs it.
     state_dim_, action_dim_ : int
     dt_ : float
 
@@ -349,6 +362,7 @@ class SampleLyapunov(BaseEstimator):
         checks: str = "full",
         predictor: str = "local_fit",
         n_blend: int = 8,
+        lattice_spacing: float = 0.5,
     ) -> None:
         self.n_neighbors = n_neighbors
         self.horizon = horizon
@@ -373,6 +387,7 @@ class SampleLyapunov(BaseEstimator):
         self.checks = checks
         self.predictor = predictor
         self.n_blend = n_blend
+        self.lattice_spacing = lattice_spacing
 
     # -- fitting ----------------------------------------------------------------
     def _validate(self) -> None:
@@ -433,11 +448,13 @@ class SampleLyapunov(BaseEstimator):
         self.dt_ = dataset.dt
         self._dataset = dataset
         # The blend fits each sample's polynomial when a query first needs it.
-        self.blend_ = None
+        self.blend_ = self.lattice_ = None
         if rung is not None and chosen is None:
-            self.blend_ = rung.blend_
+            self.blend_, self.lattice_ = rung.blend_, rung.lattice_
         elif self.predictor == "blend":
             self.blend_ = BlendedMaps(maps, dataset, self.n_blend)
+        elif self.predictor == "lattice":
+            self.lattice_ = LatticeMaps(maps, dataset, self.lattice_spacing)
         # The fits along the data cost as much as the spectra of a landscape and only the
         # along-data products read them: with nothing to report (on_degenerate="ignore")
         # they wait for their first use; otherwise the fit reports degenerate data now.
@@ -591,7 +608,7 @@ class SampleLyapunov(BaseEstimator):
         check_is_fitted(self, "maps_")
         horizon = self.horizon if horizon is None else positive_int(horizon, "horizon")
         return predictor_spectra(
-            self.maps_ if self.blend_ is None else self.blend_,
+            self._predictor_maps(),
             states,
             action,
             horizon,
@@ -724,6 +741,13 @@ class SampleLyapunov(BaseEstimator):
         return global_verdict(
             exponents, per_block, counts, fit, ds.states, variants, rate_scale=rate_scale
         )
+
+    def _predictor_maps(self):
+        """What :meth:`spectrum` iterates: the blend, the lattice or the local maps."""
+        for maps in (self.blend_, getattr(self, "lattice_", None)):  # (pickles of before)
+            if maps is not None:
+                return maps
+        return self.maps_
 
     def _refit_lambda1(self, dataset: TrajectoryDataset, **changes) -> float:
         """``lambda_1`` of a copy of this estimator with ``changes``, fitted to ``dataset``."""

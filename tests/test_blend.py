@@ -146,7 +146,10 @@ def test_diagnostics_and_path(pendulum_case, pendulum_blend):
 @pytest.mark.parametrize(
     ("params", "match"),
     [
-        ({"predictor": "nearest"}, r"predictor='nearest' must be one of \['local_fit', 'blend'\]"),
+        (
+            {"predictor": "nearest"},
+            r"predictor='nearest' must be one of \['local_fit', 'blend', 'lattice'\]",
+        ),
         ({"n_blend": 0}, "n_blend=0 must be a whole number >= 1"),
         ({"n_blend": 2.5}, "n_blend=2.5 must be a whole number"),
     ],
