@@ -10,26 +10,29 @@ horizon 10 steps (1 s):
    and step (ghost-padded plain KD-tree, QR where the design is provably well
    conditioned; the default) and the blend (``predictor="blend"``: local
    polynomials fitted at the recorded samples, each when first used, the 8
-   nearest blended at each state; :mod:`lyapest.blend`), first call and with
-   its polynomials fitted, on the same states; the model's cost per state
+   nearest blended at each state; :mod:`lyapest.blend`) and the lattice
+   (``predictor="lattice"``: the local fits at a lattice's nodes, each when
+   first used, interpolated over the simplex around each state, no neighbour
+   search; :mod:`lyapest.lattice`), first call and with their polynomials
+   fitted, on the same states; the model's cost per state
    (:func:`lyapest.model_spectrum`) beside them.
 2. The 31⁴ landscape from data against the model's: timed on states drawn
    uniformly from the 31⁴ grid (a full grid takes minutes) and extrapolated
    to its 923 521 states; the blend's polynomials counted in full (a bound).
 3. An online refit's reward landscape (15⁴ grid, :attr:`rl.tasks.Task.online_grid`)
    on a 180 000-transition buffer: the fit plus the landscape, before, with
-   the local fit and with the blend, on a slice of the grid, extrapolated;
-   and how alike the two predictors' rewards are there.
+   the local fit, the blend and the lattice, on a slice of the grid,
+   extrapolated; and how alike the predictors' rewards are there.
 4. Speed and SuPLE against the model at held-out recorded states of both
    double-pendulum recordings (fitted on 80 % of the episodes): the local
-   fit against blends of 4, 8 and 16 fitted maps.
+   fit against blends of 4, 8 and 16 fitted maps and the lattice.
 5. The neighbour trees, on every built-in recording and on short rest-start
    ones (an online run's first buffers): the blend's cost per state with
    today's trees (sliding-midpoint split, ghost margin 0.45, bounded search;
    :mod:`lyapest.neighbours`) against session 6's, and how many states'
    spectra agree.
 6. With ``--reports``: the held-out SuPLE Spearman of every committed compare
-   report (its split and coverage test), local fit against blend.
+   report (its split and coverage test), local fit against blend and lattice.
 
 The machine may be shared: the load average is printed with the timings, and
 ratios within this run are what count. Times are this process's CPU
@@ -55,7 +58,13 @@ from scipy.stats import spearmanr
 
 from lyapest import SampleLyapunov, TrajectoryDataset, model_spectrum, neighbours
 from lyapest.datasets import BUILTIN, load_builtin
-from lyapest.landscape import compute_landscape, data_landscape, reference_state, resolve_grid
+from lyapest.landscape import (
+    compute_landscape,
+    data_estimator_params,
+    data_landscape,
+    reference_state,
+    resolve_grid,
+)
 from lyapest.local_maps import KERNELS, LocalFit, LocalLinearMaps
 from lyapest.lstsq import polynomial_features
 from lyapest.neighbours import to_box
@@ -240,6 +249,11 @@ def fit_blend(data: TrajectoryDataset, params) -> SampleLyapunov:
     return est
 
 
+def fit_lattice(data: TrajectoryDataset, params) -> SampleLyapunov:
+    """``SampleLyapunov(predictor="lattice")``: its nodes are fitted when first used."""
+    return SampleLyapunov(**{**params, "predictor": "lattice"}).fit(data)
+
+
 def _median_split(points, boxsize=None):
     return cKDTree(points, boxsize=boxsize, balanced_tree=True)
 
@@ -333,7 +347,12 @@ def tree_settings(n: int) -> None:
     rounding differs.
     """
     print(f"{'dataset':40s} coords  session 6  session 12    today  6->today  12->today  equal")
-    params = {"horizon": HORIZON, "on_degenerate": "ignore", "predictor": "blend"}
+    params = {
+        "horizon": HORIZON,
+        "on_degenerate": "ignore",
+        "predictor": "blend",
+        "n_neighbors": None,
+    }
     for label, name, ds in _tree_cases():
         states = grid_sample(BUILTIN[name].recipe.make_system(), LANDSCAPE_POINTS, n, seed=0)
         ests, spectra = {}, {}
@@ -357,22 +376,23 @@ def tree_settings(n: int) -> None:
 
 
 def accuracy_of_predictors(train, pick, model, params) -> None:
-    """Speed and SuPLE against the model of the local fit and of the blend (n_blend 4, 8, 16)."""
+    """Speed and SuPLE against the model: local fit, blend (n_blend 4, 8, 16) and lattice."""
     n = len(pick)
     t_fit, local = timed(lambda: SampleLyapunov(**params).fit(train))
     t_blend_fit, blend = timed(lambda: fit_blend(train, params))
     print(
-        f"   fit: local fit {t_fit:.1f} s, blend {t_blend_fit:.1f} s; the blend's timings ", end=""
+        f"   fit: local fit {t_fit:.1f} s, blend {t_blend_fit:.1f} s; the blend's and the ", end=""
     )
-    print("below: its polynomials fitted (by a first call, not timed)")
+    print("lattice's timings below: their polynomials fitted (by a first call, not timed)")
     variants = [("local fit per query", local, None)]
     variants += [(f"blend of {k} fitted maps", blend, k) for k in (4, 8, 16)]
+    variants += [("lattice", fit_lattice(train, params), None)]
     for label, est, k in variants:
         if k is not None:
             est.set_params(n_blend=k)
             est.blend_.n_blend = k  # the same fitted polynomials, blended over k
-        if k is not None:
-            est.spectrum(pick)  # fit the polynomials these paths use: time the blend itself
+        if est.predictor != "local_fit":
+            est.spectrum(pick)  # fit the polynomials these paths use: time the predictor itself
         t, s = timed(lambda est=est: est.spectrum(pick))
         rho = spearmanr(suple(s), model).statistic
         mae = np.mean(np.abs(suple(s) - model))
@@ -411,7 +431,7 @@ def report_accuracy() -> None:
         horizon = seconds_to_steps(1.0, system.dt)
         rng = np.random.default_rng(0)
         train, test = _split(data, _TEST_FRACTION, rng)
-        base = SampleLyapunov(horizon=horizon, on_degenerate="ignore")
+        base = SampleLyapunov(horizon=horizon, on_degenerate="ignore", n_neighbors=None)
         local = clone(base).fit(train)
         coverage = Coverage(train, local.maps_.n_neighbors_, 0.95)
         pick = rng.choice(test.n_samples, size=min(2000, test.n_samples), replace=False)
@@ -420,7 +440,8 @@ def report_accuracy() -> None:
         model = ModelEstimator(system).fit(data).spectrum(states, horizon=horizon)[covered]
         row = [f"{name:24s} committed {committed:.5f}"]
         blend = fit_blend(train, base.get_params())
-        for label, est in (("local fit", local), ("blend", blend)):
+        lattice = fit_lattice(train, base.get_params())
+        for label, est in (("local fit", local), ("blend", blend), ("lattice", lattice)):
             t, s = timed(partial(est.spectrum, states))
             rho = error_metrics(s[covered], model)["suple_spearman"]
             row.append(f"{label} {rho:.5f} ({1e6 * t / len(states):4.0f} us/state, first call)")
@@ -428,15 +449,24 @@ def report_accuracy() -> None:
 
 
 def full_landscapes(ds: TrajectoryDataset, system) -> None:
-    """Section 2 in full: the 31^4 landscape from the data (blend) and from the model."""
+    """Section 2 in full: the 31^4 landscape from the data (blend, lattice) and from the model."""
     print(f"   in full ({load()}):")
-    t_data, data = timed(lambda: data_landscape(ds, LANDSCAPE_POINTS, HORIZON, system=system))
     t_model, model = timed(lambda: compute_landscape(system, LANDSCAPE_POINTS, HORIZON))
-    rho = spearmanr(suple(data.spectra).ravel(), suple(model.spectra).ravel()).statistic
-    print(f"data (blend, fit + every polynomial it uses + spectra) {t_data / 60:6.2f} min")
-    print(f"model                                                  {t_model / 60:6.2f} min")
-    print(f"data / model {t_data / t_model:.2f} (target <= 2; data under 5 min); ", end="")
-    print(f"SuPLE Spearman data vs model over the grid {rho:.4f}")
+    for predictor in ("blend", "lattice"):
+
+        def landscape(predictor=predictor):
+            params = data_estimator_params({"predictor": predictor}, HORIZON)
+            est = SampleLyapunov(**params).fit(ds)
+            return data_landscape(ds, LANDSCAPE_POINTS, HORIZON, spectra=est, system=system)
+
+        t_data, data = timed(landscape)
+        rho = spearmanr(suple(data.spectra).ravel(), suple(model.spectra).ravel()).statistic
+        print(
+            f"data ({predictor}, fit + every polynomial it uses + spectra) {t_data / 60:6.2f} min"
+        )
+        print(f"   data / model {t_data / t_model:.2f} (target <= 2; data under 5 min); ", end="")
+        print(f"SuPLE Spearman data vs model over the grid {rho:.4f}")
+    print(f"model                                                    {t_model / 60:6.2f} min")
 
 
 def main(argv=None):
@@ -467,9 +497,11 @@ def main(argv=None):
     name = "double_pendulum-random"
     ds = load_builtin(name)
     system = BUILTIN[name].recipe.make_system()
-    params = {"horizon": HORIZON, "on_degenerate": "ignore"}
+    # The rule's neighbour count (k = 42 here), as every spectrum at states uses.
+    params = {"horizon": HORIZON, "on_degenerate": "ignore", "n_neighbors": None}
     t_fit, est = timed(lambda: SampleLyapunov(**params).fit(ds))
     t_blend_fit, blend = timed(lambda: fit_blend(ds, params))
+    t_lattice_fit, lattice = timed(lambda: fit_lattice(ds, params))
     old = before_maps(est.maps_)
     n_rows = blend.blend_.sample_index_.size
     print(f"== {name}: {ds.n_transitions} transitions, dt = {ds.dt} s, horizon {HORIZON} steps")
@@ -477,7 +509,11 @@ def main(argv=None):
         f"fit (local maps of order {est.order_}, k = {est.maps_.n_neighbors_}): {t_fit:.2f} s; ",
         end="",
     )
-    print(f"predictor='blend': {t_blend_fit:.2f} s (its polynomials are fitted when first used)")
+    print(
+        f"predictor='blend': {t_blend_fit:.2f} s, predictor='lattice': {t_lattice_fit:.2f} s ",
+        end="",
+    )
+    print("(their polynomials are fitted when first used)")
 
     # -- 1. per-state cost -------------------------------------------------------------
     n = args.states
@@ -487,7 +523,10 @@ def main(argv=None):
     t_cold, s_blend = timed(lambda: blend.spectrum(states))
     n_used = blend.blend_.n_fitted_
     t_blend, _ = timed(lambda: blend.spectrum(states))
-    t_model, _ = timed(lambda: model_spectrum(system, states, HORIZON))
+    t_lattice_cold, s_lattice = timed(lambda: lattice.spectrum(states))
+    n_nodes = lattice.lattice_.n_fitted_
+    t_lattice, _ = timed(lambda: lattice.spectrum(states))
+    t_model, s_model = timed(lambda: model_spectrum(system, states, HORIZON))
     per_poly = max(t_cold - t_blend, 0.0) / max(n_used, 1)  # one polynomial's fit
     t_all_polys = per_poly * n_rows
     print(f"\n== 1. spectrum() at {n} states of the 31^4 grid ({load()})")
@@ -495,12 +534,28 @@ def main(argv=None):
     print(f"local fit (ghost tree + QR), the default:      {1e6 * t_local / n:8.0f} us/state")
     print(f"blend, first call (fits {n_used} polynomials):  {1e6 * t_cold / n:8.0f} us/state")
     print(f"blend, polynomials fitted:                     {1e6 * t_blend / n:8.0f} us/state")
+    print(
+        f"lattice, first call (fits {n_nodes} nodes):     {1e6 * t_lattice_cold / n:8.0f} us/state"
+    )
+    print(f"lattice, nodes fitted:                         {1e6 * t_lattice / n:8.0f} us/state")
     print(f"model_spectrum:                                {1e6 * t_model / n:8.0f} us/state")
     print(
         f"speed-up of the blend (polynomials fitted) over before: {t_before / t_blend:.2f}x, ",
         end="",
     )
     print(f"over the local fit: {t_local / t_blend:.2f}x   (issue target >= 30x, <= 100 us)")
+    print(
+        f"speed-up of the lattice (nodes fitted) over before: {t_before / t_lattice:.2f}x, ",
+        end="",
+    )
+    print(f"over the blend: {t_blend / t_lattice:.2f}x")
+    print("SuPLE Spearman against the model at these states: ", end="")
+    print(
+        ", ".join(
+            f"{label} {spearmanr(suple(s), suple(s_model)).statistic:.4f}"
+            for label, s in (("local fit", s_local), ("blend", s_blend), ("lattice", s_lattice))
+        )
+    )
     print(f"one polynomial: {1e6 * per_poly:.0f} us; all {n_rows}: {t_all_polys:.1f} s")
     print(f"largest |local fit - before|: {np.abs(s_local - s_before).max():.2e} 1/s")
 
@@ -509,12 +564,18 @@ def main(argv=None):
     print(f"\n== 2. 31^4 = {total} states, 1-s landscape, extrapolated from section 1's states")
     rows = (("data before", t_before * total / n), ("data local fit", t_local * total / n))
     t_land_blend = t_blend * total / n + t_all_polys  # at most every polynomial
-    rows += (("data blend", t_land_blend), ("model", t_model * total / n))
+    t_land_lattice = t_lattice_cold * total / n  # the first call's rate: nodes included
+    rows += (("data blend", t_land_blend), ("data lattice", t_land_lattice))
+    rows += (("model", t_model * total / n),)
     for label, t in rows:
         print(f"{label:15s} {t / 60:7.1f} min on one core")
     print(f"   (the blend's: its spectra + every polynomial fitted, {t_all_polys:.1f} s, a bound)")
     print(f"data / model: local fit {t_local / t_model:.2f}, blend ", end="")
-    print(f"{t_land_blend / (t_model * total / n):.2f}   (issue target <= 2)")
+    print(
+        f"{t_land_blend / (t_model * total / n):.2f}, lattice (first call's rate, a bound) ",
+        end="",
+    )
+    print(f"{t_land_lattice / (t_model * total / n):.2f}   (issue target <= 2)")
     if args.full_landscape:
         full_landscapes(ds, system)
 
@@ -532,6 +593,8 @@ def main(argv=None):
     used = fresh.blend_.n_fitted_
     t_blend_grid, _ = timed(lambda: fresh.spectrum(grid_states))
     polys = max(t_blend_cold - t_blend_grid, 0.0) / max(used, 1) * n_rows
+    fresh_lattice = fit_lattice(ds, params)
+    t_lattice_grid, s_lattice_grid = timed(lambda: fresh_lattice.spectrum(grid_states))
     print(f"\n== 3. online refit, {ds.n_transitions} transitions, 15^4 = {online} grid states")
     print(f"   (grid timed on {m} states, extrapolated; {load()})")
     print(f"   the blend fitted {used} of the {n_rows} polynomials on them; counted: all of them")
@@ -539,6 +602,7 @@ def main(argv=None):
         "before": (t_fit_old, t_old_grid * online / m, "maps at every sample"),
         "local fit": (t_fit, t_local_grid * online / m, "tree only"),
         "blend": (t_blend_fit + polys, t_blend_grid * online / m, "tree + every polynomial"),
+        "lattice": (t_lattice_fit, t_lattice_grid * online / m, "tree; nodes in landscape"),
     }
     before = sum(costs["before"][:2])
     for label, (fit_s, grid_s, what) in costs.items():
@@ -548,10 +612,12 @@ def main(argv=None):
     model_grid = suple(model_spectrum(system, grid_states, HORIZON))
     rho_local = spearmanr(suple(s_local_grid), model_grid).statistic
     rho_blend = spearmanr(suple(s_blend_grid), model_grid).statistic
+    rho_lattice = spearmanr(suple(s_lattice_grid), model_grid).statistic
     print(
         f"the reward on those grid states: SuPLE Spearman blend vs local fit {rho:.4f}; ", end=""
     )
-    print(f"against the model: local fit {rho_local:.4f}, blend {rho_blend:.4f}")
+    print(f"against the model: local fit {rho_local:.4f}, blend {rho_blend:.4f}, ", end="")
+    print(f"lattice {rho_lattice:.4f}")
 
     online_buffer_costs(ds)
 

@@ -155,7 +155,7 @@ def evaluate_polynomials(maps, v, successor, slopes, rows):
     # np.take: gathers rows about 1.5 times faster than fancy indexing.
     values = (psi @ np.take(successor, rows, axis=0))[:, :, 0, :]
     jacobians = psi[..., :n_lower] @ np.take(slopes, rows, axis=0)
-    return values, jacobians.reshape(*rows.shape, -1)
+    return values, jacobians.reshape(*rows.shape, slopes.shape[2])
 
 
 def weighted_maps(maps, w, values, jacobians):

@@ -23,10 +23,12 @@ Spearman against the model from 0.983 to 0.936 (``docs/performance.md``,
 Finding a query's simplex is arithmetic: ``floor`` and a sort of the
 fractional coordinates. A query at zero action lies on the lattice plane
 ``u = 0``, so its simplex has one node of weight zero, which is never
-fitted. Far from the data a node's neighbourhood is wide, and its polynomial
-is evaluated well inside it, so the iterated path stays bounded; beyond the
-lattice's reach (a cell index beyond ±2^11 per coordinate for up to five
-coordinates, fewer bits for more) the local fit at the query is used.
+fitted. A node is fitted only within :attr:`LatticeMaps.FAR_RADIUS` median
+neighbourhood radii of a sample (one nearest-sample query when the node is
+first seen): a query whose simplex reaches farther gets the local fit at the
+query, as the blend's far queries do, one fit per step rather than ``d + 1``;
+so does a query beyond the lattice's reach (a cell index beyond ±2^11 per
+coordinate for up to five coordinates, fewer bits for more).
 """
 
 from __future__ import annotations
@@ -68,7 +70,7 @@ class LatticeMaps:
     spacing_ : ndarray of shape (d,)
         The lattice's spacing in each scaled search coordinate.
     n_fitted_ : int
-        Nodes fitted so far.
+        Nodes stored so far (fitted, or marked as far from the data).
     """
 
     def __init__(self, maps: LocalLinearMaps, dataset: TrajectoryDataset, spacing: float = 0.5):
@@ -78,7 +80,7 @@ class LatticeMaps:
         self.spacing = check_real(spacing, "spacing", 0, None, low_inclusive=False)
         self.maps = maps
         self._slope_map = slope_map(maps)
-        sample_index, z, _ = maps.fitted_samples()
+        sample_index, _, self._search = maps.fitted_samples()
         # The median neighbourhood radius, from fits at up to 1000 evenly spaced samples.
         at = sample_index[
             np.linspace(0, sample_index.size - 1, min(1000, sample_index.size)).astype(int)
@@ -86,7 +88,8 @@ class LatticeMaps:
         radius = maps.local_fit(
             dataset.states[at], dataset.actions[at], sample_index=at, report=False
         ).radius
-        step = self.spacing * float(np.median(radius))
+        self._median_radius = float(np.median(radius))
+        step = self.spacing * self._median_radius
         if not step > 0:
             raise ValueError(
                 "the local fits' neighbourhoods have zero radius (repeated samples); "
@@ -108,14 +111,14 @@ class LatticeMaps:
         # Fitted nodes, in order of fitting, and their keys sorted for lookup.
         self._keys = np.empty(0, dtype=np.int64)
         self._slot = np.empty(0, dtype=np.int64)
-        self._poly = np.empty((capacity, p, n))
-        self._slope_poly = np.empty((capacity, self._slope_map.shape[0], n * n))
-        # Per node: z, 1/h, relative residual, radius, degenerate (as in BlendedMaps).
-        self._packed = np.empty((capacity, d + 4))
+        # Per node: z, 1/h, relative residual, radius, degenerate (as in BlendedMaps), far.
+        self._poly = np.zeros((capacity, p, n))
+        self._slope_poly = np.zeros((capacity, self._slope_map.shape[0], n * n))
+        self._packed = np.zeros((capacity, d + 5))
 
     @property
     def n_fitted_(self) -> int:
-        """Nodes fitted so far."""
+        """Nodes stored so far (fitted, or marked as far from the data)."""
         return self._n_nodes
 
     def _key(self, cells: np.ndarray, group: np.ndarray | None) -> np.ndarray:
@@ -133,37 +136,47 @@ class LatticeMaps:
         hit = (self._keys[pos] == keys) if found else np.zeros(keys.shape, dtype=bool)
         return np.where(hit, self._slot[pos] if found else 0, -1)
 
-    def _fit_nodes(self, cells, group, keys) -> None:
-        """Fit the local maps at the nodes ``cells`` (unique keys ``keys``) and store them."""
+    def _add_nodes(self, cells, group, keys) -> None:
+        """Store the nodes ``cells`` (unique keys ``keys``): fitted where near the data.
+
+        A node farther than :attr:`FAR_RADIUS` median neighbourhood radii from
+        every sample is stored as far, unfitted.
+        """
         maps = self.maps
         n = maps.state_dim_
         z = cells * self.spacing_
-        x = z[:, :n] * maps.scale_[:n]
-        if maps.discrete_actions_:
-            u = maps.action_values_[group]
-        else:
-            u = z[:, n:] * maps.scale_[n:]
-        fit, poly = maps.local_fit(x, u, report=False, return_polynomial=True)
-        inv_h = 1.0 / np.maximum(fit.radius, np.finfo(float).tiny)
+        nearest = self._search.query(z, 1, group)[0][:, 0]
+        far = ~(nearest <= self.FAR_RADIUS * self._median_radius)
         lo, hi = self._n_nodes, self._n_nodes + len(keys)
         if hi > len(self._poly):
             size = max(hi, 2 * len(self._poly))
             for name in ("_poly", "_slope_poly", "_packed"):
                 old = getattr(self, name)
-                grown = np.empty((size, *old.shape[1:]))
+                grown = np.zeros((size, *old.shape[1:]))
                 grown[:lo] = old[:lo]
                 setattr(self, name, grown)
-        self._poly[lo:hi], self._slope_poly[lo:hi] = stored_polynomials(
-            maps, self._slope_map, poly, x, inv_h
-        )
         d = z.shape[1]
-        self._packed[lo:hi, :d] = z
-        self._packed[lo:hi, d] = inv_h
-        self._packed[lo:hi, d + 1] = fit.relative_residual
-        self._packed[lo:hi, d + 2] = fit.radius
-        self._packed[lo:hi, d + 3] = fit.degenerate
+        rows = np.arange(lo, hi)
+        self._packed[rows, :d] = z
+        self._packed[rows, d + 4] = far
+        near = rows[~far]
+        if near.size:
+            x = z[~far, :n] * maps.scale_[:n]
+            if maps.discrete_actions_:
+                u = maps.action_values_[group[~far]]
+            else:
+                u = z[~far, n:] * maps.scale_[n:]
+            fit, poly = maps.local_fit(x, u, report=False, return_polynomial=True)
+            inv_h = 1.0 / np.maximum(fit.radius, np.finfo(float).tiny)
+            self._poly[near], self._slope_poly[near] = stored_polynomials(
+                maps, self._slope_map, poly, x, inv_h
+            )
+            self._packed[near, d] = inv_h
+            self._packed[near, d + 1] = fit.relative_residual
+            self._packed[near, d + 2] = fit.radius
+            self._packed[near, d + 3] = fit.degenerate
         keys_all = np.concatenate([self._keys, keys])
-        slots = np.concatenate([self._slot, np.arange(lo, hi)])
+        slots = np.concatenate([self._slot, rows])
         order = np.argsort(keys_all, kind="stable")
         self._keys, self._slot = keys_all[order], slots[order]
         self._n_nodes = hi
@@ -198,8 +211,17 @@ class LatticeMaps:
         cells[..., periodic] %= self._counts[periodic]
         return cells, w
 
+    #: Nodes farther than this many median neighbourhood radii from every sample
+    #: are not fitted; a query whose simplex holds one gets the local fit at the query.
+    FAR_RADIUS = 2.0
+
     def step(self, x: np.ndarray, u: np.ndarray):
         """Interpolated successors and their Jacobians at a batch of queries.
+
+        Near the data (every node of the query's simplex within
+        :attr:`FAR_RADIUS` median neighbourhood radii of a sample) the nodes'
+        fits are interpolated; farther out, and beyond the lattice's reach,
+        the local fit at the query is used.
 
         Parameters
         ----------
@@ -231,27 +253,40 @@ class LatticeMaps:
                 "actions given must be finite"
             )
         cells, w = self._simplices(zq)
-        inside = np.all(np.abs(cells) < self._reach - 1, axis=(1, 2))
-        if not inside.all():
-            return self._merge(x, u, inside, self._interpolate(zq, cells, w, group, inside))
-        return self._interpolate(zq, cells, w, group, inside)
-
-    def _interpolate(self, zq, cells, w, group, inside):
-        """The interpolation at the queries ``inside`` the lattice's reach."""
-        zq, cells, w = zq[inside], cells[inside], w[inside]
-        group = None if group is None else np.repeat(group[inside, None], w.shape[1], axis=1)
-        keys = self._key(cells, group)
+        near = np.all(np.abs(cells) < self._reach - 1, axis=(1, 2))
+        groups = None if group is None else np.repeat(group[:, None], w.shape[1], axis=1)
+        keys = np.zeros(w.shape, dtype=np.int64)
+        keys[near] = self._key(cells[near], None if groups is None else groups[near])
         live = w > 0  # a node of weight zero is never fitted
-        slot = self._lookup(keys)
-        missing = live & (slot < 0)
+        slot = np.where(near[:, None], self._lookup(keys), 0)
+        missing = near[:, None] & live & (slot < 0)
         if missing.any():
             new, first = np.unique(keys[missing], return_index=True)
-            self._fit_nodes(
-                cells[missing][first], None if group is None else group[missing][first], new
+            self._add_nodes(
+                cells[missing][first], None if groups is None else groups[missing][first], new
             )
-            slot = self._lookup(keys)
+            slot = np.where(near[:, None], self._lookup(keys), 0)
         # A weight-zero node borrows the first node's slot (its value does not count).
         slot = np.where(live, slot, slot[:, :1])
+        d = zq.shape[1]
+        near &= ~np.any(live & (self._packed[slot, d + 4] > 0), axis=1)
+        if near.all():
+            return self._interpolate(zq, w, slot, live)
+        fit = maps.local_fit(x[~near], u[~near], report=False)
+        local = (fit.prediction, fit.A, fit.degenerate, fit.relative_residual, fit.radius)
+        if not near.any():
+            return local
+        merged = []
+        interpolated = self._interpolate(zq[near], w[near], slot[near], live[near])
+        for near_part, far_part in zip(interpolated, local, strict=True):
+            whole = np.empty((len(x), *near_part.shape[1:]), dtype=near_part.dtype)
+            whole[near], whole[~near] = near_part, far_part
+            merged.append(whole)
+        return tuple(merged)
+
+    def _interpolate(self, zq, w, slot, live):
+        """The interpolation of the nodes ``slot`` with weights ``w`` (see :meth:`step`)."""
+        maps = self.maps
         d = zq.shape[1]
         packed = np.take(self._packed, slot, axis=0)
         delta = zq[:, None, :] - packed[..., :d]
@@ -259,9 +294,9 @@ class LatticeMaps:
         box = self._box
         delta[..., periodic] -= box[periodic] * np.round(delta[..., periodic] / box[periodic])
         values, slopes = evaluate_polynomials(
-            self.maps, delta * packed[..., d, None], self._poly, self._slope_poly, slot
+            maps, delta * packed[..., d, None], self._poly, self._slope_poly, slot
         )
-        prediction, jacobian, _ = weighted_maps(self.maps, w, values, slopes)
+        prediction, jacobian, _ = weighted_maps(maps, w, values, slopes)
         distance = np.sqrt((delta**2).sum(axis=2))
         return (
             prediction,
@@ -270,17 +305,6 @@ class LatticeMaps:
             np.einsum("bk,bk->b", w, packed[..., d + 1]),
             np.where(live, distance + packed[..., d + 2], 0.0).max(axis=1),
         )
-
-    def _merge(self, x, u, inside, near):
-        """The interpolation inside the lattice's reach, the local fit at the query beyond."""
-        fit = self.maps.local_fit(x[~inside], u[~inside], report=False)
-        far = (fit.prediction, fit.A, fit.degenerate, fit.relative_residual, fit.radius)
-        merged = []
-        for near_part, far_part in zip(near, far, strict=True):
-            whole = np.empty((len(x), *near_part.shape[1:]), dtype=near_part.dtype)
-            whole[inside], whole[~inside] = near_part, far_part
-            merged.append(whole)
-        return tuple(merged)
 
     def __getstate__(self):
         # Only the fitted nodes travel (to a process pool's workers).

@@ -24,7 +24,12 @@ from lyapest.local_maps import LocalLinearMaps
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import as_states, positive_int
 
-__all__ = ["predictor_spectra"]
+__all__ = ["PREDICTORS", "predictor_spectra"]
+
+#: How :meth:`lyapest.SampleLyapunov.spectrum` predicts at arbitrary states: a local
+#: fit per state and step, the blend of the fits at the nearest samples, or the
+#: interpolation of the fits at a lattice's nodes.
+PREDICTORS = ("local_fit", "blend", "lattice")
 
 
 def predictor_spectra(

@@ -37,7 +37,7 @@ from lyapest.lattice import LatticeMaps
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, default_n_neighbors
 from lyapest.map_choices import auto_order, neighbor_ladder, order_by_holdout
-from lyapest.predictor import predictor_spectra
+from lyapest.predictor import PREDICTORS, predictor_spectra
 from lyapest.reliability import GLOBAL_LIMITS, Verdict, global_verdict
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import (
@@ -83,7 +83,7 @@ PARAM_CHECKS = {
     "base": partial(check_real, low=1.0, low_inclusive=False, allow_none=True),
     "order": partial(check_option, options=(None, "auto", 1, 2, 3)),
     "checks": partial(check_option, options=("full", "fast")),
-    "predictor": partial(check_option, options=("local_fit", "blend", "lattice")),
+    "predictor": partial(check_option, options=PREDICTORS),
     "n_blend": partial(check_int, low=1),
     "lattice_spacing": partial(check_real, low=0.0, low_inclusive=False),
 }

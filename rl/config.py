@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lyapest.validation import check_int, check_real
+from lyapest.predictor import PREDICTORS
+from lyapest.validation import check_int, check_option, check_real
 from rl import tasks
 from rl.algorithms import check_algorithm
 from rl.evaluate import N_TEST_TRAJECTORIES, SUCCESS_THRESHOLD
@@ -82,6 +83,11 @@ class TrainConfig:
         ``source="dataset"`` or ``"online"``: what the reward pays outside
         the data's coverage, :data:`rl.trust_rewards.TRUST_OPTIONS`; any
         other than ``"none"`` appends ``+TRUST`` to the label.
+    predictor : {"local_fit", "blend", "lattice"}, optional
+        ``source="dataset"`` or ``"online"``: how the data landscape predicts
+        at the grid's states (:class:`lyapest.SampleLyapunov`'s ``predictor``);
+        default the data landscapes' (:func:`lyapest.landscape.data_estimator_params`,
+        the blend). Any other appends ``@PREDICTOR`` to the label.
     env_options : mapping, optional
         Extra keywords of the environment, e.g. ``{"max_torque": 1.25}``.
     learning_rate : float, default=4.04e-4
@@ -142,6 +148,7 @@ class TrainConfig:
     grid: int | None = None
     refit_every: int = 5000
     trust: str = "none"
+    predictor: str | None = None
     env_options: Mapping[str, Any] = field(default_factory=dict)
     learning_rate: float = 4.04e-4
     gamma: float = 0.9707
@@ -190,6 +197,13 @@ class TrainConfig:
                 f"trust={self.trust!r} applies only to source='dataset' or 'online', "
                 f"not to source={self.source!r}; leave it out"
             )
+        if self.predictor is not None:
+            if self.source not in ("dataset", "online"):
+                raise ValueError(
+                    f"predictor={self.predictor!r} applies only to source='dataset' or "
+                    f"'online', not to source={self.source!r}; leave it out"
+                )
+            check_option(self.predictor, "predictor", options=PREDICTORS)
         for name in _INT_FIELDS:
             low = 0 if name in ("seed", "learning_starts") else 1
             set_(self, name, _as_int(getattr(self, name), name, low))
@@ -247,8 +261,12 @@ class TrainConfig:
 
     @property
     def label(self) -> str:
-        """:attr:`cell` with the trust option, e.g. ``"suple-online"``, ``"suple-dataset+cap"``."""
-        return self.cell if self.trust == "none" else f"{self.cell}+{self.trust}"
+        """:attr:`cell` with the trust option and predictor, e.g. ``"suple-dataset+cap"``.
+
+        ``"suple-online"``, ``"suple-dataset+cap"``, ``"suple-online@lattice"``.
+        """
+        label = self.cell if self.trust == "none" else f"{self.cell}+{self.trust}"
+        return label if self.predictor is None else f"{label}@{self.predictor}"
 
     @property
     def path(self) -> Path:

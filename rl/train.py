@@ -309,6 +309,8 @@ def _make_lyapunov_reward(config: TrainConfig, system):
         options["grid"] = config.grid
     if config.trust != "none":
         options["trust"] = config.trust
+    if config.predictor is not None:
+        options["estimator_params"] = {"predictor": config.predictor}
     if config.source == "dataset":
         options["dataset"] = _load_dataset(config)
         options["progress"] = config.progress

@@ -210,3 +210,33 @@ def test_the_dataset_must_be_the_fitted_one(pendulum_case, pendulum_lattice):
     other = ds.subset(np.arange(10))
     with pytest.raises(ValueError, match="dataset must be the one"):
         LatticeMaps(pendulum_lattice.maps_, other)
+
+
+def test_outside_the_data_the_local_fit_takes_over():
+    # Rest-start pendulum data (|omega| below about 1.5 rad/s); queries at 12
+    # rad/s lie far outside: their simplices' nodes are not fitted, and the
+    # local fit at the query predicts there, as with the blend.
+    pend = systems.get("pendulum")
+    rng = np.random.default_rng(3)
+    starts = np.column_stack([rng.normal(0, 0.3, 40), rng.normal(0, 0.3, 40)])
+    ds = record(pend, starts, 200, action_scale=1.0, seed=4)
+    est = SampleLyapunov(horizon=20, predictor="lattice", on_degenerate="ignore").fit(ds)
+    lattice = est.lattice_
+    far = np.column_stack([np.linspace(-3, 3, 7), np.full(7, 12.0)])
+    u = est.maps_.query_actions(None, len(far))
+    step = lattice.step(far, u)
+    fit = est.maps_.local_fit(far, u, report=False)
+    np.testing.assert_array_equal(step[0], fit.prediction)
+    np.testing.assert_array_equal(step[1], fit.A)
+    stored = lattice.n_fitted_
+    d = lattice.spacing_.size
+    assert stored > 0 and np.all(lattice._packed[:stored, d + 4] == 1)  # all far, none fitted
+    assert np.all(np.isfinite(est.spectrum(far)))
+    # Near the data it is the interpolation, not the local fit.
+    near = ds.states[:5]
+    np.testing.assert_raises(
+        AssertionError,
+        np.testing.assert_array_equal,
+        lattice.step(near, u[:5])[0],
+        est.maps_.local_fit(near, u[:5], report=False).prediction,
+    )

@@ -45,6 +45,7 @@ from lyapest.landscape import (
     pairwise_landscapes,
 )
 from lyapest.model import global_spectrum
+from lyapest.predictor import PREDICTORS
 from lyapest.sample import SampleLyapunov
 
 #: Published spectra (natural log per unit time, per iteration for maps) of
@@ -199,11 +200,12 @@ def _add_landscape(subparsers) -> None:
     _add_fit_check_arguments(parser)  # only with --dataset
     parser.add_argument(
         "--predictor",
-        choices=("local_fit", "blend"),
+        choices=PREDICTORS,
         default="blend",
         help="with --dataset: the local maps fitted at the recorded samples and blended at "
         "each state (blend, default: as data_landscape; 3x faster on the double pendulum, as "
-        "accurate), or a local fit at every state and step (local_fit); docs/performance.md",
+        "accurate), the local fits at a lattice's nodes interpolated (lattice: faster again), "
+        "or a local fit at every state and step (local_fit); docs/performance.md",
     )
     parser.add_argument(
         "--chunk-size",
