@@ -109,8 +109,8 @@ def test_pendulum_suple_agrees_with_the_model_as_the_local_fit_does(
     local = suple(SampleLyapunov(horizon=50).fit(ds).spectrum(states))
     rho_lattice = spearmanr(lattice, model).statistic
     rho_local = spearmanr(local, model).statistic
-    # Measured: Spearman 0.99996 (lattice) and 0.999978 (local fit); mean
-    # |error| 1.0e-3 and 7.9e-4 1/s (SuPLE itself spans 0 to about 3 1/s).
+    # Measured: Spearman 0.99989 (lattice) and 0.999978 (local fit); mean
+    # |error| 1.05e-3 and 7.9e-4 1/s (SuPLE itself spans 0 to about 3 1/s).
     assert rho_lattice >= 0.9995
     assert abs(rho_lattice - rho_local) <= 0.005  # the compare reports' criterion
     assert np.mean(np.abs(lattice - model)) <= 2e-3
@@ -165,7 +165,7 @@ def test_discrete_actions_interpolate_within_their_action_value():
     model = suple(model_spectrum(system, held, 5, action=np.zeros(1)))
     rho_local = spearmanr(suple(local.spectrum(held)), model).statistic
     rho_lattice = spearmanr(suple(lattice.spectrum(held)), model).statistic
-    # Measured: local fit 0.967, lattice 0.97.
+    # Measured: local fit 0.967, lattice 0.972.
     assert rho_local >= 0.95
     assert rho_lattice >= rho_local - 0.005
     # Each action value has its own nodes: the same cell under another torque.

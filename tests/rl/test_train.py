@@ -92,6 +92,26 @@ def test_config_round_trips_and_names_unknown_keys():
         TrainConfig.from_dict({"lr": 1e-3})
 
 
+def test_the_data_rewards_predictor_is_an_option_of_the_config():
+    from rl.train import _make_lyapunov_reward
+
+    config = TrainConfig(reward="suple", source="online", predictor="lattice")
+    assert config.label == "suple-online@lattice"
+    assert config.path == Path("runs/pendulum/suple-online@lattice/seed0")
+    system = get_task("pendulum").make_system()
+    assert _make_lyapunov_reward(config, system).estimator_params == {"predictor": "lattice"}
+    default = TrainConfig(reward="suple", source="online")
+    assert default.predictor is None and default.label == "suple-online"
+    assert _make_lyapunov_reward(default, system).estimator_params == {}
+    # A run recorded before the option existed is the same configuration.
+    written = {k: v for k, v in default.to_dict().items() if k != "predictor"}
+    assert TrainConfig.from_dict(written).differences(default) == []
+    with pytest.raises(ValueError, match="predictor='lattice' applies only to source='dataset'"):
+        TrainConfig(reward="suple", predictor="lattice")
+    with pytest.raises(ValueError, match=r"predictor='nearest' must be one of \['local_fit'"):
+        TrainConfig(reward="suple", source="online", predictor="nearest")
+
+
 # -- evaluation against known controllers ---------------------------------------------
 class Idle:
     def predict(self, obs, deterministic=True):
