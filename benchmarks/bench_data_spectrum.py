@@ -461,9 +461,8 @@ def full_landscapes(ds: TrajectoryDataset, system) -> None:
 
         t_data, data = timed(landscape)
         rho = spearmanr(suple(data.spectra).ravel(), suple(model.spectra).ravel()).statistic
-        print(
-            f"data ({predictor}, fit + every polynomial it uses + spectra) {t_data / 60:6.2f} min"
-        )
+        what = "polynomial" if predictor == "blend" else "node"
+        print(f"data ({predictor}, fit + every {what} it uses + spectra) {t_data / 60:6.2f} min")
         print(f"   data / model {t_data / t_model:.2f} (target <= 2; data under 5 min); ", end="")
         print(f"SuPLE Spearman data vs model over the grid {rho:.4f}")
     print(f"model                                                    {t_model / 60:6.2f} min")
@@ -564,18 +563,14 @@ def main(argv=None):
     print(f"\n== 2. 31^4 = {total} states, 1-s landscape, extrapolated from section 1's states")
     rows = (("data before", t_before * total / n), ("data local fit", t_local * total / n))
     t_land_blend = t_blend * total / n + t_all_polys  # at most every polynomial
-    t_land_lattice = t_lattice_cold * total / n  # the first call's rate: nodes included
-    rows += (("data blend", t_land_blend), ("data lattice", t_land_lattice))
-    rows += (("model", t_model * total / n),)
+    rows += (("data blend", t_land_blend), ("model", t_model * total / n))
     for label, t in rows:
         print(f"{label:15s} {t / 60:7.1f} min on one core")
     print(f"   (the blend's: its spectra + every polynomial fitted, {t_all_polys:.1f} s, a bound)")
     print(f"data / model: local fit {t_local / t_model:.2f}, blend ", end="")
-    print(
-        f"{t_land_blend / (t_model * total / n):.2f}, lattice (first call's rate, a bound) ",
-        end="",
-    )
-    print(f"{t_land_lattice / (t_model * total / n):.2f}   (issue target <= 2)")
+    print(f"{t_land_blend / (t_model * total / n):.2f}   (issue target <= 2)")
+    print("   (the lattice in full only, --full-landscape: its nodes, shared by neighbouring")
+    print("   grid states, do not grow with the states, so no per-state rate extrapolates it)")
     if args.full_landscape:
         full_landscapes(ds, system)
 

@@ -4,7 +4,9 @@ import sys
 
 import numpy as np
 import pytest
+from scipy.stats import spearmanr
 
+from lyapest import suple
 from lyapest.cli import SUBCOMMANDS, main
 from lyapest.landscape import Landscape
 
@@ -164,3 +166,22 @@ def test_landscape_from_a_builtin_dataset_peaks_at_upright(tmp_path, capsys):
     np.testing.assert_allclose(land.peak()[0], [np.pi, 0.0], atol=0.35)  # one cell of 0.31 rad
     assert main([*args, "--dataset", "cartpole-rest"]) == 2
     assert "recording of cartpole, not pendulum" in capsys.readouterr().err
+
+
+def test_landscape_from_a_dataset_with_the_lattice_predictor(tmp_path, capsys):
+    params = ["--param", "dt=0.1", "--param", "substeps=10"]
+    args = ["landscape", "--system", "pendulum", *params, "--grid", "21", "--no-progress"]
+    for predictor in ("blend", "lattice"):
+        out = tmp_path / predictor
+        code = main([*args, "--dataset", "pendulum-random", "--predictor", predictor,
+                     "--out", str(out)])  # fmt: skip
+        assert code == 0
+    blend = Landscape.load(tmp_path / "blend" / "pendulum.npz")
+    lattice = Landscape.load(tmp_path / "lattice" / "pendulum.npz")
+    np.testing.assert_allclose(lattice.peak()[0], [np.pi, 0.0], atol=0.35)
+    # The two predictors rank the grid alike (measured: Spearman 0.99998).
+    rho = spearmanr(suple(lattice.spectra).ravel(), suple(blend.spectra).ravel()).statistic
+    assert rho > 0.99
+    capsys.readouterr()
+    assert main([*args, "--dataset", "pendulum-random", "--predictor", "nearest"]) == 2
+    assert "invalid choice: 'nearest'" in capsys.readouterr().err
