@@ -287,8 +287,10 @@ class SampleLyapunov(BaseEstimator):
         at the nodes of a lattice (each once, when a state first needs it),
         interpolated over the simplex around each state
         (:class:`~lyapest.lattice.LatticeMaps`): no neighbour search per state
-        and step, about three times faster than the blend once its nodes are
-        fitted (``docs/performance.md``).
+        and step; on the double pendulum 3-6 times faster than the blend
+        once its nodes are fitted, as accurate as the local fit, but slower
+        than the blend on a few scattered states, which need nodes of their
+        own (``docs/performance.md``).
     n_blend : int, default=8
         Fitted samples blended at each state with ``predictor="blend"``.
     lattice_spacing : float, default=0.5
