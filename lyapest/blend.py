@@ -30,10 +30,8 @@ import numpy as np
 
 from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
-from lyapest.discrete_actions import match_actions
 from lyapest.local_maps import LocalFit, LocalLinearMaps
 from lyapest.lstsq import polynomial_features
-from lyapest.neighbours import to_box
 
 __all__ = ["BlendedMaps", "monomial_derivatives"]
 
@@ -187,6 +185,33 @@ def weighted_maps(maps, w, values, jacobians):
     if periodic:
         prediction = wrap_periodic(prediction, maps.periods_)
     return prediction, (w[:, None, :] @ jacobians).reshape(-1, n, n), rel
+
+
+def with_local_fits(maps, x, u, near, interpolated):
+    """A predictor's outputs at the queries ``near``, the local fit at the query elsewhere.
+
+    Parameters
+    ----------
+    maps : LocalLinearMaps
+    x, u : ndarray of shape (batch, n), (batch, m)
+    near : ndarray of bool of shape (batch,)
+    interpolated : tuple of ndarray
+        Prediction, Jacobian, degenerate, relative residual and radius at
+        ``x[near]`` (:meth:`BlendedMaps.step`'s outputs).
+
+    Returns
+    -------
+    tuple of ndarray
+        The same five, for the whole batch.
+    """
+    fit = maps.local_fit(x[~near], u[~near], report=False)
+    local = (fit.prediction, fit.A, fit.degenerate, fit.relative_residual, fit.radius)
+    merged = []
+    for near_part, far_part in zip(interpolated, local, strict=True):
+        whole = np.empty((len(x), *far_part.shape[1:]), dtype=far_part.dtype)
+        whole[near], whole[~near] = near_part, far_part
+        merged.append(whole)
+    return tuple(merged)
 
 
 class BlendedMaps:
@@ -357,13 +382,7 @@ class BlendedMaps:
         """
         maps = self.maps
         k = self.n_blend
-        box = maps.boxsize_
-        if maps.discrete_actions_:
-            group = match_actions(u, maps.action_values_, "actions")
-            zq = to_box(x, maps.scale_, box)
-        else:
-            group = None
-            zq = to_box(np.hstack([x, u]), maps.scale_, box)
+        zq, group = maps.search_coordinates(x, u)
         if not np.all(np.isfinite(zq)):
             raise ValueError(
                 "the blended predictor reached a non-finite state; the states and "
@@ -377,15 +396,10 @@ class BlendedMaps:
         self._fit_missing(rows[:, :1])  # the nearest sample's radius decides
         far = dist[:, 0] * self._packed[rows[:, 0], self._z_dim] > self.FAR_RADIUS
         if np.any(far):
-            out = self._blend(x[~far], zq[~far], dist[~far], rows[~far])
-            fit = self.maps.local_fit(x[far], u[far], report=False)
-            local = (fit.prediction, fit.A, fit.degenerate, fit.relative_residual, fit.radius)
-            merged = []
-            for near_part, far_part in zip(out, local, strict=True):
-                whole = np.empty((len(x), *near_part.shape[1:]), dtype=near_part.dtype)
-                whole[~far], whole[far] = near_part, far_part
-                merged.append(whole)
-            return tuple(merged)
+            near = ~far
+            return with_local_fits(
+                maps, x, u, near, self._blend(x[near], zq[near], dist[near], rows[near])
+            )
         return self._blend(x, zq, dist, rows)
 
     def _blend(self, x, zq, dist, rows):

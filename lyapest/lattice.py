@@ -36,11 +36,15 @@ from __future__ import annotations
 import numpy as np
 from sklearn.utils.validation import check_is_fitted
 
-from lyapest.blend import evaluate_polynomials, slope_map, stored_polynomials, weighted_maps
+from lyapest.blend import (
+    evaluate_polynomials,
+    slope_map,
+    stored_polynomials,
+    weighted_maps,
+    with_local_fits,
+)
 from lyapest.dataset import TrajectoryDataset
-from lyapest.discrete_actions import match_actions
 from lyapest.local_maps import LocalLinearMaps
-from lyapest.neighbours import to_box
 from lyapest.validation import check_real
 
 __all__ = ["LatticeMaps"]
@@ -241,12 +245,7 @@ class LatticeMaps:
             can lie from the query, in scaled units.
         """
         maps = self.maps
-        if maps.discrete_actions_:
-            group = match_actions(u, maps.action_values_, "actions")
-            zq = to_box(x, maps.scale_, self._box)
-        else:
-            group = None
-            zq = to_box(np.hstack([x, u]), maps.scale_, self._box)
+        zq, group = maps.search_coordinates(x, u)
         if not np.all(np.isfinite(zq)):
             raise ValueError(
                 "the lattice predictor reached a non-finite state; the states and "
@@ -272,17 +271,9 @@ class LatticeMaps:
         near &= ~np.any(live & (self._packed[slot, d + 4] > 0), axis=1)
         if near.all():
             return self._interpolate(zq, w, slot, live)
-        fit = maps.local_fit(x[~near], u[~near], report=False)
-        local = (fit.prediction, fit.A, fit.degenerate, fit.relative_residual, fit.radius)
-        if not near.any():
-            return local
-        merged = []
-        interpolated = self._interpolate(zq[near], w[near], slot[near], live[near])
-        for near_part, far_part in zip(interpolated, local, strict=True):
-            whole = np.empty((len(x), *near_part.shape[1:]), dtype=near_part.dtype)
-            whole[near], whole[~near] = near_part, far_part
-            merged.append(whole)
-        return tuple(merged)
+        return with_local_fits(
+            maps, x, u, near, self._interpolate(zq[near], w[near], slot[near], live[near])
+        )
 
     def _interpolate(self, zq, w, slot, live):
         """The interpolation of the nodes ``slot`` with weights ``w`` (see :meth:`step`)."""

@@ -440,6 +440,29 @@ class LocalLinearMaps(BaseEstimator):
         x, single = as_states(states, self.state_dim_)
         return x, self.query_actions(actions, x.shape[0], "actions"), single
 
+    def search_coordinates(self, x: np.ndarray, u: np.ndarray):
+        """Queries in the neighbour search's scaled, wrapped coordinates, and their groups.
+
+        Parameters
+        ----------
+        x : ndarray of shape (batch, n)
+        u : ndarray of shape (batch, m)
+            Checked actions (:meth:`query_actions`).
+
+        Returns
+        -------
+        zq : ndarray of shape (batch, d)
+            ``(x, u)`` scaled (``x`` alone with discrete actions), periodic
+            coordinates in ``[0, box)`` (:func:`~lyapest.neighbours.to_box`).
+        group : ndarray of int of shape (batch,) or None
+            With discrete actions, the index of each action among the recorded
+            values (:func:`~lyapest.discrete_actions.match_actions`).
+        """
+        if self.discrete_actions_:
+            group = match_actions(u, self.action_values_, "actions")
+            return to_box(x, self.scale_, self.boxsize_), group
+        return to_box(np.hstack([x, u]), self.scale_, self.boxsize_), None
+
     def query_actions(self, actions, batch: int, name: str = "action") -> np.ndarray:
         """The actions of a batch of queries, checked against what the data recorded.
 
@@ -588,12 +611,7 @@ class LocalLinearMaps(BaseEstimator):
         ``v = (z - z_q) / radius_q`` in scaled coordinates, to ``s' - s_q``.
         """
         n, d = self.state_dim_, self.n_features_
-        if self.discrete_actions_:
-            group = match_actions(u, self.action_values_, "actions")
-            zq = to_box(x, self.scale_, self.boxsize_)
-        else:
-            group = None
-            zq = to_box(np.hstack([x, u]), self.scale_, self.boxsize_)
+        zq, group = self.search_coordinates(x, u)
         dist, idx = self._neighbours(zq, episode, time, group)
         radius = dist[:, -1]
         h = np.maximum(radius, np.finfo(float).tiny)

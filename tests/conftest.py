@@ -56,6 +56,57 @@ def fit_global(x, dt, **params):
         return est, est.global_spectrum()
 
 
+@pytest.fixture(scope="module")
+def pendulum_case():
+    """Torque-driven pendulum (cubic local maps in (theta, omega, u)), fit and held-out states.
+
+    The predictors' tests (blend, lattice) fit to it and predict at the held-out states.
+    """
+    from lyapest import record
+
+    pend = systems.get("pendulum")
+    rng = np.random.default_rng(0)
+
+    def starts(count, omega=6.0):
+        return np.column_stack(
+            [rng.uniform(-np.pi, np.pi, count), rng.uniform(-omega, omega, count)]
+        )
+
+    ds = record(pend, starts(100), 100, action_scale=1.0, seed=1)
+    held_out = record(pend, starts(50), 99, seed=2)
+    states = held_out.states[rng.choice(held_out.n_samples, 500, replace=False)]
+    return pend, ds, states
+
+
+def discrete_action_double_pendulum():
+    """A double pendulum under torques {-1, 0, 1}: the system, 80 episodes and their generator.
+
+    Returns
+    -------
+    system, dataset, rng
+        ``rng`` as left by the recording, for drawing held-out states.
+    """
+    from lyapest import TrajectoryDataset
+
+    system = systems.get("double_pendulum", dt=0.2, substeps=1)
+    rng = np.random.default_rng(0)
+    n_ep, n_steps = 80, 150
+    x = rng.uniform(-1, 1, size=(n_ep, 4)) * [np.pi, 4.0, np.pi, 8.0]
+    states = np.empty((n_steps + 1, n_ep, 4))
+    actions = rng.choice([-1.0, 0.0, 1.0], size=(n_steps + 1, n_ep, 1))
+    for k in range(n_steps + 1):
+        states[k] = x
+        x = system.step(x, actions[k])
+    ds = TrajectoryDataset(
+        states.transpose(1, 0, 2).reshape(-1, 4),
+        actions.transpose(1, 0, 2).reshape(-1, 1),
+        dt=system.dt,
+        episode_ids=np.repeat(np.arange(n_ep), n_steps + 1),
+        periods=system.periods,
+    )
+    return system, ds, rng
+
+
 @pytest.fixture(params=[n for n in systems.available() if not n.startswith("linear")])
 def named_system(request):
     return systems.get(request.param)

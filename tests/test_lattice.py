@@ -9,23 +9,9 @@ from hypothesis import strategies as st
 from scipy.stats import spearmanr
 from sklearn.base import clone
 
-from lyapest import SampleLyapunov, TrajectoryDataset, model_spectrum, record, suple, systems
+from lyapest import SampleLyapunov, model_spectrum, record, suple, systems
 from lyapest.lattice import LatticeMaps
-
-
-def _random_starts(rng, count, omega=6.0):
-    return np.column_stack([rng.uniform(-np.pi, np.pi, count), rng.uniform(-omega, omega, count)])
-
-
-@pytest.fixture(scope="module")
-def pendulum_case():
-    """Torque-driven pendulum (cubic local maps in (theta, omega, u)), fit and held-out states."""
-    pend = systems.get("pendulum")
-    rng = np.random.default_rng(0)
-    ds = record(pend, _random_starts(rng, 100), 100, action_scale=1.0, seed=1)
-    held_out = record(pend, _random_starts(rng, 50), 99, seed=2)
-    states = held_out.states[rng.choice(held_out.n_samples, 500, replace=False)]
-    return pend, ds, states
+from tests.conftest import discrete_action_double_pendulum
 
 
 @pytest.fixture(scope="module")
@@ -141,22 +127,7 @@ def test_nodes_are_fitted_where_used_once_and_travel_with_a_pickle(pendulum_case
 
 
 def test_discrete_actions_interpolate_within_their_action_value():
-    system = systems.get("double_pendulum", dt=0.2, substeps=1)
-    rng = np.random.default_rng(0)
-    n_ep, n_steps = 80, 150
-    x = rng.uniform(-1, 1, size=(n_ep, 4)) * [np.pi, 4.0, np.pi, 8.0]
-    states = np.empty((n_steps + 1, n_ep, 4))
-    actions = rng.choice([-1.0, 0.0, 1.0], size=(n_steps + 1, n_ep, 1))
-    for k in range(n_steps + 1):
-        states[k] = x
-        x = system.step(x, actions[k])
-    ds = TrajectoryDataset(
-        states.transpose(1, 0, 2).reshape(-1, 4),
-        actions.transpose(1, 0, 2).reshape(-1, 1),
-        dt=system.dt,
-        episode_ids=np.repeat(np.arange(n_ep), n_steps + 1),
-        periods=system.periods,
-    )
+    system, ds, rng = discrete_action_double_pendulum()
     base = SampleLyapunov(horizon=5, on_degenerate="ignore", n_neighbors=None)
     local = clone(base).fit(ds)
     lattice = clone(base).set_params(predictor="lattice").fit(ds)
