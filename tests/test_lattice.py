@@ -86,6 +86,20 @@ def test_the_interpolation_is_continuous_across_cells(pendulum_lattice):
         np.testing.assert_allclose(moved, lattice.step(x, u)[0], atol=1e-5)
 
 
+def test_the_interpolation_is_continuous_across_the_periodic_seam(pendulum_lattice):
+    # theta = pi - eps and -pi + eps are neighbours on the torus: their
+    # successors and Jacobians differ by O(eps) once the angle is wrapped.
+    lattice = pendulum_lattice.lattice_
+    omega = np.linspace(-3, 3, 7)
+    u = np.zeros((7, 1))
+    below = lattice.step(np.column_stack([np.full(7, np.pi - 1e-7), omega]), u)
+    above = lattice.step(np.column_stack([np.full(7, -np.pi + 1e-7), omega]), u)
+    gap = below[0] - above[0]
+    gap[:, 0] -= 2 * np.pi * np.round(gap[:, 0] / (2 * np.pi))
+    np.testing.assert_allclose(gap, 0.0, atol=1e-5)
+    np.testing.assert_allclose(below[1], above[1], atol=1e-4)
+
+
 def test_pendulum_suple_agrees_with_the_model_as_the_local_fit_does(
     pendulum_case, pendulum_lattice
 ):
