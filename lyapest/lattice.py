@@ -193,7 +193,8 @@ class LatticeMaps:
         the nodes walk from the cell's corner one coordinate at a time in that
         order, and the weights are ``1 - f_(1), f_(1) - f_(2), ..., f_(d)``.
         """
-        t = zq / self.spacing_
+        # Beyond the reach a query is outside anyway: clipped, its cell index stays an int64.
+        t = np.clip(zq / self.spacing_, -self._reach - 2, self._reach + 2)
         base = np.floor(t)
         frac = t - base
         base = base.astype(np.int64)

@@ -1,6 +1,7 @@
 """The lattice predictor (SampleLyapunov(predictor="lattice"), lyapest.lattice.LatticeMaps)."""
 
 import pickle
+import warnings
 
 import numpy as np
 import pytest
@@ -42,7 +43,7 @@ def test_simplex_weights_are_barycentric(point, periodic_dim):
     lattice = LatticeMaps.__new__(LatticeMaps)
     box = np.zeros(3)
     box[periodic_dim] = 7.0
-    lattice._box, lattice._periodic = box, box > 0
+    lattice._box, lattice._periodic, lattice._reach = box, box > 0, 2**11
     lattice._counts = np.where(box > 0, 10, 0)
     lattice.spacing_ = np.array([0.3, 0.7, 1.1])
     lattice.spacing_[periodic_dim] = 0.7
@@ -170,6 +171,12 @@ def test_beyond_the_lattice_reach_the_local_fit_takes_over(pendulum_case, pendul
     np.testing.assert_array_equal(step[0][:1], fit.prediction)
     np.testing.assert_array_equal(step[1][:1], fit.A)
     assert np.all(np.isfinite(step[0]))
+    # A diverged path's state, finite but beyond any int64 cell index: no overflow.
+    huge = np.array([[0.5, 1e30]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        step = lattice.step(huge, u)
+    np.testing.assert_array_equal(step[1], maps.local_fit(huge, u, report=False).A)
 
 
 @pytest.mark.parametrize(
