@@ -78,6 +78,21 @@ def pendulum_case():
     return pend, ds, states
 
 
+@pytest.fixture(scope="module")
+def pendulum_reference(pendulum_case):
+    """SuPLE at ``pendulum_case``'s held-out states: the model's and the local fit's (horizon 50).
+
+    The references a predictor's SuPLE is held to: Spearman against the model, and
+    within the compare reports' 0.005 of the local fit's.
+    """
+    from lyapest import SampleLyapunov, model_spectrum, suple
+
+    pend, ds, states = pendulum_case
+    model = suple(model_spectrum(pend, states, 50))
+    local = suple(SampleLyapunov(horizon=50).fit(ds).spectrum(states))
+    return model, local
+
+
 def discrete_action_double_pendulum():
     """A double pendulum under torques {-1, 0, 1}: the system, 80 episodes and their generator.
 

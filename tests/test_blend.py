@@ -63,11 +63,11 @@ def test_jacobian_is_the_derivative_of_the_blended_prediction(pendulum_blend, wh
         np.testing.assert_allclose(jac[:, :, c], diff / (2 * h), atol=2e-6)
 
 
-def test_pendulum_suple_agrees_with_the_model_as_the_local_fit_does(pendulum_case, pendulum_blend):
-    pend, ds, states = pendulum_case
-    model = suple(model_spectrum(pend, states, 50))
-    blend = suple(pendulum_blend.spectrum(states))
-    local = suple(SampleLyapunov(horizon=50).fit(ds).spectrum(states))
+def test_pendulum_suple_agrees_with_the_model_as_the_local_fit_does(
+    pendulum_case, pendulum_reference, pendulum_blend
+):
+    model, local = pendulum_reference
+    blend = suple(pendulum_blend.spectrum(pendulum_case[2]))
     rho_blend = spearmanr(blend, model).statistic
     rho_local = spearmanr(local, model).statistic
     # Measured: Spearman 0.999976 (blend) and 0.999978 (local fit); mean |error|

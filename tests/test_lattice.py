@@ -102,12 +102,10 @@ def test_the_interpolation_is_continuous_across_the_periodic_seam(pendulum_latti
 
 
 def test_pendulum_suple_agrees_with_the_model_as_the_local_fit_does(
-    pendulum_case, pendulum_lattice
+    pendulum_case, pendulum_reference, pendulum_lattice
 ):
-    pend, ds, states = pendulum_case
-    model = suple(model_spectrum(pend, states, 50))
-    lattice = suple(pendulum_lattice.spectrum(states))
-    local = suple(SampleLyapunov(horizon=50).fit(ds).spectrum(states))
+    model, local = pendulum_reference
+    lattice = suple(pendulum_lattice.spectrum(pendulum_case[2]))
     rho_lattice = spearmanr(lattice, model).statistic
     rho_local = spearmanr(local, model).statistic
     # Measured: Spearman 0.99989 (lattice) and 0.999978 (local fit); mean
