@@ -62,7 +62,6 @@ __all__ = [
     "PeriodicGridInterpolator",
     "cached_model_landscape",
     "cached_dataset_landscape",
-    "sample_estimator_params",
     "dataset_digest",
     "default_cache_dir",
     "grid_box",
@@ -416,7 +415,7 @@ def cached_dataset_landscape(
         As for :func:`cached_model_landscape`.
     estimator_params : mapping, optional
         Parameters of :class:`lyapest.SampleLyapunov`, completed by
-        :func:`sample_estimator_params`.
+        :func:`lyapest.landscape.data_estimator_params`.
     estimator : SpectrumEstimator, optional
         Another estimator, unfitted, instead of SampleLyapunov (not with
         ``estimator_params``); it is fitted to ``dataset`` here. Its class and
@@ -438,7 +437,7 @@ def cached_dataset_landscape(
     request = grid_request(system, grid, vary)
     source = {"kind": "dataset", "dataset": dataset_digest(dataset)}
     if estimator is None:
-        params = sample_estimator_params(estimator_params, horizon)
+        params = data_estimator_params(estimator_params, horizon)
         source["estimator"] = {k: repr(v) for k, v in sorted(params.items())}
         estimator = SampleLyapunov(**params)
     elif estimator_params is not None:
@@ -462,10 +461,6 @@ def cached_dataset_landscape(
         )
 
     return _cached(system, horizon, request, cache_dir, source, compute)
-
-
-# Defined with the data landscape it configures (lyapest.landscape), kept here by name.
-sample_estimator_params = data_estimator_params
 
 
 def grid_box(system: System, grid: str | int | Mapping = 41) -> tuple[np.ndarray, np.ndarray]:

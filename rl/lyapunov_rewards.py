@@ -24,6 +24,7 @@ from lyapest.conventions import seconds_to_steps
 from lyapest.dataset import TrajectoryDataset, check_matches
 from lyapest.datasets import resolve_dataset
 from lyapest.estimator import ModelEstimator, SpectrumEstimator
+from lyapest.landscape import data_estimator_params
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import max_le, suple
 from lyapest.systems.base import System
@@ -35,7 +36,6 @@ from rl.landscape_cache import (
     cached_model_landscape,
     grid_box,
     grid_request,
-    sample_estimator_params,
 )
 from rl.lazy_landscape import LazyGridInterpolator
 from rl.rewards import LYAPUNOV_REWARDS, Reward
@@ -223,7 +223,7 @@ class LandscapeReward(Reward):
             As for :meth:`from_model`.
         estimator_params : mapping, optional
             Parameters of :class:`lyapest.SampleLyapunov`, completed by
-            :func:`rl.landscape_cache.sample_estimator_params` (by default the
+            :func:`lyapest.landscape.data_estimator_params` (by default the
             blended predictor, ``predictor="blend"``; ``{"predictor":
             "local_fit"}`` gives the per-state local fit that the dataset
             cells of the tables before issue 13 used).
@@ -268,7 +268,7 @@ class LandscapeReward(Reward):
         grid = tasks.grids(system)[0] if grid is None else grid
         # The fit is cheap: with on_degenerate="ignore" the local maps at the
         # recorded samples wait for their first use (a cached landscape needs none).
-        direct = SampleLyapunov(**sample_estimator_params(estimator_params, horizon))
+        direct = SampleLyapunov(**data_estimator_params(estimator_params, horizon))
         direct.fit(dataset)
         if lazy:
             request = grid_request(system, grid)
@@ -406,7 +406,7 @@ class OnlineLandscapeReward(Reward):
         (:mod:`rl.tasks`; 21 for a system without a task).
     estimator_params : mapping, optional
         Parameters of :class:`lyapest.SampleLyapunov`, completed as for the
-        dataset source (:func:`rl.landscape_cache.sample_estimator_params`:
+        dataset source (:func:`lyapest.landscape.data_estimator_params`:
         ``predictor="blend"`` unless given).
     method : str, default="linear"
         Interpolation method.

@@ -43,6 +43,7 @@ import rl.tasks
 from lyapest.conventions import seconds_to_steps
 from lyapest.datasets import load_builtin
 from lyapest.estimator import ModelEstimator
+from lyapest.landscape import data_estimator_params
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import suple
 from lyapest.trust import trusted_spectrum
@@ -51,7 +52,6 @@ from rl.landscape_cache import (
     cached_dataset_landscape,
     cached_model_landscape,
     grid_box,
-    sample_estimator_params,
 )
 from rl.trust_rewards import TRUST_OPTIONS, goal_node, grid_coverage_ratio, trust_transform
 
@@ -85,7 +85,7 @@ def calibrate(system, model_system, dataset, horizon: int, grid) -> dict:
     order = rng.permutation(dataset.n_episodes)
     n_test = dataset.n_episodes // 5
     train, test = dataset.subset(np.sort(order[n_test:])), dataset.subset(np.sort(order[:n_test]))
-    est = SampleLyapunov(**sample_estimator_params(None, horizon)).fit(train)
+    est = SampleLyapunov(**data_estimator_params(None, horizon)).fit(train)
     model = ModelEstimator(model_system, horizon).fit()
     lo, hi = grid_box(system, grid)
     sets = {
@@ -107,7 +107,7 @@ def calibrate(system, model_system, dataset, horizon: int, grid) -> dict:
 
 def rewards(system, model_system, dataset, horizon: int, grid, cache: str) -> dict:
     """Per trust option: outside maximum over upright, Spearman against the model."""
-    params = sample_estimator_params(None, horizon)
+    params = data_estimator_params(None, horizon)
     data = cached_dataset_landscape(system, dataset, horizon, grid, cache_dir=cache)
     model = cached_model_landscape(model_system, horizon, grid, cache_dir=cache).suple
     k = SampleLyapunov(**params).fit(dataset).maps_.n_neighbors_

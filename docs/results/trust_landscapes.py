@@ -30,14 +30,13 @@ import numpy as np
 from lyapest.compare import Coverage
 from lyapest.conventions import seconds_to_steps
 from lyapest.datasets import load_builtin
-from lyapest.landscape import compute_landscape
+from lyapest.landscape import compute_landscape, data_estimator_params
 from lyapest.model import model_spectrum
 from lyapest.plotting.landscapes import coordinate_label, save_figure
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import suple
 from rl import tasks
 from rl.algorithms import one_thread
-from rl.landscape_cache import sample_estimator_params
 from rl.trust_rewards import goal_node, trust_transform
 
 CASES = {
@@ -58,7 +57,7 @@ def main(names: list[str]) -> None:
         system = tasks.get(name).make_system()
         data = load_builtin(f"{name}-rest")
         horizon = seconds_to_steps(seconds, system.dt, exact=True)
-        est = SampleLyapunov(**sample_estimator_params(None, horizon)).fit(data)
+        est = SampleLyapunov(**data_estimator_params(None, horizon)).fit(data)
         fig, rows = plt.subplots(
             len(pairs),
             1 + len(SHOWN),

@@ -28,10 +28,11 @@ from lyapest.compare import Coverage
 from lyapest.conventions import seconds_to_steps
 from lyapest.datasets import load_builtin
 from lyapest.estimator import ModelEstimator
+from lyapest.landscape import data_estimator_params
 from lyapest.sample import SampleLyapunov
 from lyapest.spectrum import suple
 from rl.algorithms import one_thread
-from rl.landscape_cache import cached_model_landscape, sample_estimator_params
+from rl.landscape_cache import cached_model_landscape
 
 
 def main(name: str) -> None:
@@ -47,7 +48,7 @@ def main(name: str) -> None:
         model_land = cached_model_landscape(model_system, horizon, grid, cache_dir=cache)
     states = model_land.states().reshape(-1, system.state_dim)
     model = model_land.suple.ravel()
-    est = SampleLyapunov(**sample_estimator_params(None, horizon)).fit(data)
+    est = SampleLyapunov(**data_estimator_params(None, horizon)).fit(data)
     coverage = Coverage(data, est.maps_.n_neighbors_)
     spectra, fits = est.spectrum(states, None, horizon, return_diagnostics=True)
     values = suple(spectra)

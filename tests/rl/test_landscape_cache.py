@@ -52,7 +52,7 @@ def test_estimator_and_its_parameters_are_not_both_given(data, tmp_path):
 
 def test_dataset_landscapes_keep_the_rules_neighbour_count():
     """Not SampleLyapunov's default "auto": a landscape or refit is one fit (given: kept)."""
-    from rl.landscape_cache import sample_estimator_params
+    from lyapest.landscape import data_estimator_params
 
-    assert sample_estimator_params(None, 10)["n_neighbors"] is None
-    assert sample_estimator_params({"n_neighbors": "auto"}, 10)["n_neighbors"] == "auto"
+    assert data_estimator_params(None, 10)["n_neighbors"] is None
+    assert data_estimator_params({"n_neighbors": "auto"}, 10)["n_neighbors"] == "auto"
