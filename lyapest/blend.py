@@ -32,6 +32,7 @@ from lyapest.conventions import wrap_periodic
 from lyapest.dataset import TrajectoryDataset
 from lyapest.local_maps import LocalFit, LocalLinearMaps
 from lyapest.lstsq import polynomial_features
+from lyapest.neighbours import nearest_image
 
 __all__ = ["BlendedMaps", "monomial_derivatives"]
 
@@ -406,7 +407,6 @@ class BlendedMaps:
         """The blend at queries near the data (see :meth:`step`)."""
         maps = self.maps
         n = maps.state_dim_
-        box = maps.boxsize_
         if not len(x):
             return (
                 np.empty((0, n)),
@@ -420,9 +420,7 @@ class BlendedMaps:
         # np.take: gathers rows about 1.5 times faster than fancy indexing.
         packed = np.take(self._packed, rows, axis=0)  # (b, k, d + 4)
         # Offsets from each fitted sample to the query, wrapped on the torus.
-        delta = zq[:, None, :] - packed[..., :d]
-        periodic = box > 0
-        delta[..., periodic] -= box[periodic] * np.round(delta[..., periodic] / box[periodic])
+        delta = nearest_image(zq[:, None, :] - packed[..., :d], maps.boxsize_)
         values, slopes = evaluate_polynomials(
             maps, delta * packed[..., d, None], self._poly, self._slope_poly, rows
         )

@@ -45,6 +45,7 @@ from lyapest.blend import (
 )
 from lyapest.dataset import TrajectoryDataset
 from lyapest.local_maps import LocalLinearMaps
+from lyapest.neighbours import nearest_image
 from lyapest.validation import check_real
 
 __all__ = ["LatticeMaps"]
@@ -281,10 +282,7 @@ class LatticeMaps:
         maps = self.maps
         d = zq.shape[1]
         packed = np.take(self._packed, slot, axis=0)
-        delta = zq[:, None, :] - packed[..., :d]
-        periodic = self._periodic
-        box = self._box
-        delta[..., periodic] -= box[periodic] * np.round(delta[..., periodic] / box[periodic])
+        delta = nearest_image(zq[:, None, :] - packed[..., :d], self._box)
         values, slopes = evaluate_polynomials(
             maps, delta * packed[..., d, None], self._poly, self._slope_poly, slot
         )

@@ -47,7 +47,7 @@ from lyapest.discrete_actions import (
     query_actions,
 )
 from lyapest.lstsq import KERNELS, centred_lstsq, polynomial_features, thin_lstsq
-from lyapest.neighbours import GroupedSearch, to_box
+from lyapest.neighbours import GroupedSearch, nearest_image, to_box
 from lyapest.validation import (
     as_states,
     check_int,
@@ -424,13 +424,9 @@ class LocalLinearMaps(BaseEstimator):
         return self
 
     def _wrap_diff(self, diff):
-        p = self.periods_
-        periodic = p > 0
-        if not periodic.any():
+        if not np.any(self.periods_ > 0):
             return diff
-        diff = np.array(diff, dtype=float, copy=True)
-        diff[..., periodic] -= p[periodic] * np.round(diff[..., periodic] / p[periodic])
-        return diff
+        return nearest_image(np.array(diff, dtype=float, copy=True), self.periods_)
 
     def _wrap_state(self, x):
         return wrap_periodic(x, self.periods_) if np.any(self.periods_ > 0) else x
@@ -616,10 +612,7 @@ class LocalLinearMaps(BaseEstimator):
         radius = dist[:, -1]
         h = np.maximum(radius, np.finfo(float).tiny)
 
-        dz = self._z[idx] - zq[:, None, :]  # (batch, k, d), scaled units
-        box = self.boxsize_
-        periodic = box > 0
-        dz[..., periodic] -= box[periodic] * np.round(dz[..., periodic] / box[periodic])
+        dz = nearest_image(self._z[idx] - zq[:, None, :], self.boxsize_)  # (batch, k, d), scaled
         unit = dz / h[:, None, None]  # |unit| <= 1: regressors of order one
         design = polynomial_features(unit, self.order)  # (batch, k, p - 1), no intercept column
 

@@ -20,7 +20,15 @@ from threadpoolctl import ThreadpoolController
 
 from lyapest.validation import check_real
 
-__all__ = ["GhostTree", "GroupedSearch", "PlainTree", "kd_tree", "to_box", "z_order"]
+__all__ = [
+    "GhostTree",
+    "GroupedSearch",
+    "PlainTree",
+    "kd_tree",
+    "nearest_image",
+    "to_box",
+    "z_order",
+]
 
 
 def kd_tree(points: np.ndarray, boxsize: np.ndarray | None = None) -> cKDTree:
@@ -287,3 +295,23 @@ def to_box(features: np.ndarray, scale: np.ndarray, box: np.ndarray) -> np.ndarr
     # np.mod can round up to the box itself for tiny negative inputs.
     z[:, periodic] = np.where(z[:, periodic] >= box[periodic], 0.0, z[:, periodic])
     return z
+
+
+def nearest_image(diff: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Differences on the torus: each periodic coordinate's nearest image, in place.
+
+    Parameters
+    ----------
+    diff : ndarray of shape (..., d)
+        Differences of points (float); modified.
+    box : ndarray of shape (d,)
+        Period of each coordinate (in ``diff``'s units), 0 where it is not periodic.
+
+    Returns
+    -------
+    ndarray of shape (..., d)
+        ``diff``, its periodic coordinates in ``[-box/2, box/2]``.
+    """
+    periodic = box > 0
+    diff[..., periodic] -= box[periodic] * np.round(diff[..., periodic] / box[periodic])
+    return diff

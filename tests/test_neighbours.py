@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.spatial import cKDTree
 
-from lyapest.neighbours import GroupedSearch, PlainTree, z_order
+from lyapest.neighbours import GroupedSearch, PlainTree, nearest_image, z_order
 
 
 @pytest.fixture(scope="module")
@@ -106,3 +106,15 @@ def test_z_order_handles_a_constant_coordinate_and_a_single_point():
     points = np.column_stack([np.linspace(0, 1, 9), np.full(9, 2.5)])
     np.testing.assert_array_equal(np.argsort(z_order(points)), np.arange(9))
     assert z_order(np.array([[1.0, 2.0, 3.0]])).shape == (1,)
+
+
+@settings(max_examples=60, deadline=None)
+@given(arrays(float, (20, 3), elements=st.floats(-50, 50)))
+def test_nearest_image_is_the_shortest_equivalent_difference(diff):
+    box = np.array([2 * np.pi, 0.0, 3.0])  # periodic, not periodic, periodic
+    wrapped = nearest_image(diff.copy(), box)
+    np.testing.assert_array_equal(wrapped[:, 1], diff[:, 1])
+    for c in (0, 2):
+        turns = (diff[:, c] - wrapped[:, c]) / box[c]
+        np.testing.assert_allclose(turns, np.round(turns), atol=1e-9)  # the same point
+        assert np.all(np.abs(wrapped[:, c]) <= box[c] / 2 + 1e-12)  # its nearest image
