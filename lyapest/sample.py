@@ -438,35 +438,32 @@ class SampleLyapunov(BaseEstimator):
             k = default_n_neighbors(n_features, self.order_) if k is None else k
             self.order_, self.order_path_, chosen = order_by_holdout(dataset, map_params, k)
         map_params["order"] = self.order_
-        if chosen is not None:
-            maps = chosen[0].set_params(on_degenerate=self.on_degenerate)
-        elif rung is not None:  # the same maps, already fitted (and their fits along the data)
-            maps = rung.maps_.set_params(on_degenerate=self.on_degenerate)
-        else:
-            maps = LocalLinearMaps(**map_params).fit(dataset)
-        self.maps_ = maps
         self.state_dim_ = dataset.state_dim
         self.action_dim_ = dataset.action_dim
         self.dt_ = dataset.dt
         self._dataset = dataset
-        # The blend fits each sample's polynomial when a query first needs it.
+        # The blend and the lattice fit their polynomials when a query first needs them.
         self.blend_ = self.lattice_ = None
-        if rung is not None and chosen is None:
+        # A choice made from the data has fitted the maps already, and their fits along it.
+        if chosen is not None:  # order="auto"
+            maps, along = chosen
+        elif rung is not None:  # n_neighbors="auto": the ladder's estimator, predictor and all
+            maps, along = rung.maps_, rung._along
             self.blend_, self.lattice_ = rung.blend_, rung.lattice_
-        elif self.predictor == "blend":
+        else:
+            maps, along = LocalLinearMaps(**map_params).fit(dataset), None
+        self.maps_ = maps.set_params(on_degenerate=self.on_degenerate)
+        if self.predictor == "blend" and self.blend_ is None:
             self.blend_ = BlendedMaps(maps, dataset, self.n_blend)
-        elif self.predictor == "lattice":
+            along = None  # the blend's one pass gives them with every polynomial
+        elif self.predictor == "lattice" and self.lattice_ is None:
             self.lattice_ = LatticeMaps(maps, dataset, self.lattice_spacing)
         # The fits along the data cost as much as the spectra of a landscape and only the
         # along-data products read them: with nothing to report (on_degenerate="ignore")
         # they wait for their first use; otherwise the fit reports degenerate data now.
-        self._along = None
-        if chosen is not None and self.blend_ is None:
-            self._along = chosen[1]
-            maps.report_degenerate(self._along.degenerate)
-        elif rung is not None and chosen is None:
-            self._along = rung._along  # the ladder's global spectrum computed them
-            maps.report_degenerate(self._along.degenerate)
+        self._along = along
+        if along is not None:
+            maps.report_degenerate(along.degenerate)
         elif self.on_degenerate != "ignore":
             self._along = self._fits_along()
         return self
