@@ -10,10 +10,10 @@ horizon 10 steps (1 s):
    and step (ghost-padded plain KD-tree, QR where the design is provably well
    conditioned; the default) and the blend (``predictor="blend"``: local
    polynomials fitted at the recorded samples, each when first used, the 8
-   nearest blended at each state; :mod:`lyapest.blend`) and the lattice
+   nearest blended at each state; :mod:`lyapest.predictors.blend`) and the lattice
    (``predictor="lattice"``: the local fits at a lattice's nodes, each when
    first used, interpolated over the simplex around each state, no neighbour
-   search; :mod:`lyapest.lattice`), first call and with their polynomials
+   search; :mod:`lyapest.predictors.lattice`), first call and with their polynomials
    fitted, on the same states; the model's cost per state
    (:func:`lyapest.model_spectrum`) beside them.
 2. The 31⁴ landscape from data against the model's: timed on states drawn

@@ -30,14 +30,12 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from lyapest.blend import BlendedMaps
 from lyapest.dataset import TrajectoryDataset
 from lyapest.evolution_steps import shortest_mean_period
-from lyapest.lattice import LatticeMaps
 from lyapest.local_maps import PARAM_CHECKS as _MAP_CHECKS
 from lyapest.local_maps import LocalFit, LocalLinearMaps, default_n_neighbors
 from lyapest.map_choices import auto_order, neighbor_ladder, order_by_holdout
-from lyapest.predictor import PREDICTORS, predictor_spectra
+from lyapest.predictors import PREDICTORS, BlendedMaps, LatticeMaps, predictor_spectra
 from lyapest.reliability import GLOBAL_LIMITS, Verdict, global_verdict
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import (
@@ -282,11 +280,11 @@ class SampleLyapunov(BaseEstimator):
         polynomials fitted at the recorded samples (each once, when a state
         first needs it), the ``n_blend`` nearest blended
         with inverse-square distance weights, and the exact Jacobian of that
-        blend (:class:`~lyapest.blend.BlendedMaps`): several times faster per
+        blend (:class:`~lyapest.predictors.BlendedMaps`): several times faster per
         state at the accuracy of the local fit. ``"lattice"``: the local fits
         at the nodes of a lattice (each once, when a state first needs it),
         interpolated over the simplex around each state
-        (:class:`~lyapest.lattice.LatticeMaps`): no neighbour search per state
+        (:class:`~lyapest.predictors.LatticeMaps`): no neighbour search per state
         and step; on the double pendulum 3-6 times faster than the blend
         once its nodes are fitted, as accurate as the local fit, but slower
         than the blend on a few scattered states, which need nodes of their

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lyapest.predictor import PREDICTORS
+from lyapest.predictors import PREDICTORS
 from lyapest.validation import check_int, check_option, check_real
 from rl import tasks
 from rl.algorithms import check_algorithm

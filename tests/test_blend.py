@@ -1,4 +1,4 @@
-"""The blended predictor (SampleLyapunov(predictor="blend"), lyapest.blend.BlendedMaps)."""
+"""The blended predictor (SampleLyapunov(predictor="blend"), lyapest.predictors.BlendedMaps)."""
 
 import numpy as np
 import pytest
@@ -6,8 +6,9 @@ from scipy.stats import spearmanr
 from sklearn.base import clone
 
 from lyapest import SampleLyapunov, model_spectrum, record, suple, systems
-from lyapest.blend import BlendedMaps, monomial_derivatives
 from lyapest.lstsq import polynomial_features
+from lyapest.predictors.blend import BlendedMaps
+from lyapest.predictors.polynomials import monomial_derivatives
 from tests.conftest import discrete_action_double_pendulum
 
 

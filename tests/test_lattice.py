@@ -1,4 +1,4 @@
-"""The lattice predictor (SampleLyapunov(predictor="lattice"), lyapest.lattice.LatticeMaps)."""
+"""The lattice predictor (SampleLyapunov(predictor="lattice"), lyapest.predictors.LatticeMaps)."""
 
 import pickle
 import warnings
@@ -11,7 +11,7 @@ from scipy.stats import spearmanr
 from sklearn.base import clone
 
 from lyapest import SampleLyapunov, model_spectrum, record, suple, systems
-from lyapest.lattice import LatticeMaps
+from lyapest.predictors.lattice import LatticeMaps
 from tests.conftest import discrete_action_double_pendulum
 
 

@@ -45,7 +45,7 @@ from lyapest.landscape import (
     pairwise_landscapes,
 )
 from lyapest.model import global_spectrum
-from lyapest.predictor import PREDICTORS
+from lyapest.predictors import PREDICTORS
 from lyapest.sample import SampleLyapunov
 
 #: Published spectra (natural log per unit time, per iteration for maps) of

@@ -5,9 +5,12 @@ evolution_steps`` times at a constant action, and the Jacobians go through
 the one spectrum engine (:func:`lyapest.spectrum.accumulate_log_stretch`): a
 data-driven form of the paper's Algorithm 2, the counterpart of
 :func:`lyapest.model_spectrum`. The predictor is a local fit at every state
-and step (:class:`~lyapest.local_maps.LocalLinearMaps`) or a blend of the
-local maps fitted at the recorded samples (:class:`~lyapest.blend.BlendedMaps`).
-Used by :meth:`lyapest.SampleLyapunov.spectrum`.
+and step (:class:`~lyapest.local_maps.LocalLinearMaps`), a blend of the
+local maps fitted at the recorded samples
+(:class:`~lyapest.predictors.blend.BlendedMaps`), or an interpolation of
+those fitted at a lattice's nodes
+(:class:`~lyapest.predictors.lattice.LatticeMaps`). Used by
+:meth:`lyapest.SampleLyapunov.spectrum`.
 """
 
 from __future__ import annotations
@@ -17,19 +20,15 @@ from functools import partial
 import numpy as np
 from sklearn.utils.validation import check_is_fitted
 
-from lyapest.blend import BlendedMaps
 from lyapest.estimator import SpectrumDiagnostics
-from lyapest.lattice import LatticeMaps
 from lyapest.local_maps import LocalLinearMaps
+from lyapest.predictors.blend import BlendedMaps
+from lyapest.predictors.lattice import LatticeMaps
+from lyapest.predictors.local import local_step
 from lyapest.spectrum import accumulate_log_stretch, to_rate
 from lyapest.validation import as_states, positive_int
 
-__all__ = ["PREDICTORS", "predictor_spectra"]
-
-#: How :meth:`lyapest.SampleLyapunov.spectrum` predicts at arbitrary states: a local
-#: fit per state and step, the blend of the fits at the nearest samples, or the
-#: interpolation of the fits at a lattice's nodes.
-PREDICTORS = ("local_fit", "blend", "lattice")
+__all__ = ["predictor_spectra"]
 
 
 def predictor_spectra(
@@ -54,8 +53,8 @@ def predictor_spectra(
     maps : LocalLinearMaps or BlendedMaps or LatticeMaps
         Fitted local maps (a local fit per state and step), their
         polynomials at the recorded samples blended at each state
-        (:class:`~lyapest.blend.BlendedMaps`, ``predictor="blend"``), or at
-        the nodes of a lattice, interpolated (:class:`~lyapest.lattice.LatticeMaps`,
+        (:class:`~lyapest.predictors.blend.BlendedMaps`, ``predictor="blend"``), or at
+        the nodes of a lattice, interpolated (:class:`~lyapest.predictors.lattice.LatticeMaps`,
         ``predictor="lattice"``).
     states : array_like of shape (n,) or (batch, n)
     action : array_like of shape (m,) or (batch, m), optional
@@ -76,7 +75,7 @@ def predictor_spectra(
         Only with ``return_diagnostics``.
     """
     interpolated = isinstance(maps, BlendedMaps | LatticeMaps)
-    step = maps.step if interpolated else partial(_local_step, maps)
+    step = maps.step if interpolated else partial(local_step, maps)
     maps = maps.maps if interpolated else maps
     check_is_fitted(maps, "tree_")
     x, single = as_states(states, maps.state_dim_)
@@ -109,12 +108,6 @@ def predictor_spectra(
     if single:
         return out[0], diagnostics
     return out, diagnostics
-
-
-def _local_step(maps, x, u):
-    """One step of the local-fit predictor: successor, Jacobian, fit diagnostics."""
-    fit = maps.local_fit(x, u, report=False)
-    return fit.prediction, fit.A, fit.degenerate, fit.relative_residual, fit.radius
 
 
 def _predictor_jacobians(step, x, u, n_maps, fits):

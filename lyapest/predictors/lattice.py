@@ -1,6 +1,6 @@
 """The lattice predictor: local maps fitted at the nodes of a lattice, interpolated at a query.
 
-:class:`~lyapest.blend.BlendedMaps` blends the polynomials fitted at the
+:class:`~lyapest.predictors.blend.BlendedMaps` blends the polynomials fitted at the
 ``n_blend`` recorded samples nearest a query, which costs a k-nearest query
 per state and step: on the double pendulum's recording about two thirds of a
 spectrum's time. :class:`LatticeMaps` needs no search at a query. It fits
@@ -36,16 +36,16 @@ from __future__ import annotations
 import numpy as np
 from sklearn.utils.validation import check_is_fitted
 
-from lyapest.blend import (
+from lyapest.dataset import TrajectoryDataset
+from lyapest.local_maps import LocalLinearMaps
+from lyapest.neighbours import nearest_image
+from lyapest.predictors.local import with_local_fits
+from lyapest.predictors.polynomials import (
     evaluate_polynomials,
     slope_map,
     stored_polynomials,
     weighted_maps,
-    with_local_fits,
 )
-from lyapest.dataset import TrajectoryDataset
-from lyapest.local_maps import LocalLinearMaps
-from lyapest.neighbours import nearest_image
 from lyapest.validation import check_real
 
 __all__ = ["LatticeMaps"]
