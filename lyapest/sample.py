@@ -741,10 +741,9 @@ class SampleLyapunov(BaseEstimator):
 
     def _predictor_maps(self):
         """What :meth:`spectrum` iterates: the blend, the lattice or the local maps."""
-        for maps in (self.blend_, getattr(self, "lattice_", None)):  # (pickles of before)
-            if maps is not None:
-                return maps
-        return self.maps_
+        if self.blend_ is not None:
+            return self.blend_
+        return self.maps_ if self.lattice_ is None else self.lattice_
 
     def _refit_lambda1(self, dataset: TrajectoryDataset, **changes) -> float:
         """``lambda_1`` of a copy of this estimator with ``changes``, fitted to ``dataset``."""
